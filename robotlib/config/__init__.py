@@ -1,0 +1,33 @@
+"""Robot configuration: YAML files loaded into validated, typed values."""
+
+from robotlib.config.robot import (
+    DeviceConfig,
+    DifferentialConfig,
+    DifferentialOdometryConfig,
+    DrivebaseConfig,
+    MecanumConfig,
+    OdometryConfig,
+    RobotConfig,
+    ThreeWheelOdometryConfig,
+    load_robot_config,
+    parse_robot_config,
+    robot_config_from_string,
+)
+from robotlib.config.section import Section, load_yaml, load_yaml_file
+
+__all__ = [
+    "DeviceConfig",
+    "DifferentialConfig",
+    "DifferentialOdometryConfig",
+    "DrivebaseConfig",
+    "MecanumConfig",
+    "OdometryConfig",
+    "RobotConfig",
+    "Section",
+    "ThreeWheelOdometryConfig",
+    "load_robot_config",
+    "load_yaml",
+    "load_yaml_file",
+    "parse_robot_config",
+    "robot_config_from_string",
+]

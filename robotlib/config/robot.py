@@ -1,0 +1,264 @@
+"""The robot config: one YAML file that describes a robot, loaded into typed, validated values.
+
+Layout (SI units throughout; see ``examples/mecanum.yaml``)::
+
+    name: my-robot
+    loop_period: 0.01            # s
+    backend: sim                 # which backend runs it unless the command line says otherwise
+    devices:                     # every device by name
+      fl: {type: motor, max_velocity: 31.4, inverted: false}
+      odo_left: {type: encoder, ticks_per_rev: 2000, wheel_radius: 0.024}
+      imu: {type: imu}
+    drivebase:
+      type: mecanum              # or differential
+      track_width: 0.36          # m between left and right wheels
+      wheelbase: 0.30            # m between front and back wheels (mecanum only)
+      wheel_radius: 0.048        # m
+      motors: {front_left: fl, front_right: fr, back_left: bl, back_right: br}
+    odometry:
+      type: three_wheel          # or differential
+      left: odo_left
+      right: odo_right
+      perpendicular: odo_perp
+      track_width: 0.30          # m between the two parallel dead wheels
+      perpendicular_offset: -0.10  # m along +x from the centre of rotation
+    sim: {...}                   # a section per backend, read by that backend
+
+A device may carry a mapping per backend (``fl: {type: motor, can: {node_id: 1}}``), which that
+backend reads from ``DeviceConfig.section``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from robotlib.config.section import Section, load_yaml, load_yaml_file
+
+DEVICE_TYPES = ("motor", "encoder", "imu")
+MECANUM_MOTORS = ("front_left", "front_right", "back_left", "back_right")
+DIFFERENTIAL_MOTORS = ("left", "right")
+#: Keys that name a backend's own section, at the top level or inside a device.
+BACKEND_SECTIONS = ("sim", "can")
+
+
+@dataclass(frozen=True)
+class DeviceConfig:
+    """One device: its name, type and the settings every backend shares.
+
+    ``max_velocity`` (motors, rad/s at the output shaft) is the top speed velocity commands are
+    clamped to; ``ticks_per_rev`` and ``wheel_radius`` (m) are for encoders. ``section`` holds the
+    whole YAML mapping so a backend can read its own sub-mapping with line-numbered errors.
+    """
+
+    name: str
+    type: str
+    section: Section = field(repr=False, compare=False)
+    inverted: bool = False
+    max_velocity: float = 0.0
+    ticks_per_rev: float = 0.0
+    wheel_radius: float = 0.0
+
+
+@dataclass(frozen=True)
+class MecanumConfig:
+    """A four-wheel mecanum drive in the standard X roller arrangement (seen from above)."""
+
+    track_width: float
+    wheelbase: float
+    wheel_radius: float
+    motors: Mapping[str, str]
+    type: str = "mecanum"
+
+
+@dataclass(frozen=True)
+class DifferentialConfig:
+    """A two-sided (tank / skid-steer) drive; one motor per side."""
+
+    track_width: float
+    wheel_radius: float
+    motors: Mapping[str, str]
+    type: str = "differential"
+
+
+@dataclass(frozen=True)
+class ThreeWheelOdometryConfig:
+    """Two parallel dead wheels ``track_width`` apart and one perpendicular wheel at
+    ``perpendicular_offset`` (signed, m along +x from the centre of rotation)."""
+
+    left: str
+    right: str
+    perpendicular: str
+    track_width: float
+    perpendicular_offset: float
+    type: str = "three_wheel"
+
+
+@dataclass(frozen=True)
+class DifferentialOdometryConfig:
+    """Two wheel encoders (dead wheels or the drive motors' own) and an optional IMU heading."""
+
+    left: str
+    right: str
+    track_width: float
+    imu: str | None = None
+    type: str = "differential"
+
+
+DrivebaseConfig = MecanumConfig | DifferentialConfig
+OdometryConfig = ThreeWheelOdometryConfig | DifferentialOdometryConfig
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """A whole robot, validated. ``root`` is the file's top-level section, for backends."""
+
+    name: str
+    loop_period: float
+    backend: str
+    devices: Mapping[str, DeviceConfig]
+    drivebase: DrivebaseConfig
+    odometry: OdometryConfig | None
+    root: Section = field(repr=False, compare=False)
+    source: Path | None = None
+
+    def backend_section(self, name: str) -> Section:
+        """The top-level section of backend ``name`` (empty if the file has none)."""
+        return self.root.section(name, required=False)
+
+    def devices_of_type(self, device_type: str) -> list[DeviceConfig]:
+        return [d for d in self.devices.values() if d.type == device_type]
+
+
+def load_robot_config(path: str | Path) -> RobotConfig:
+    """Load and validate a robot config file; every problem is a ``ConfigError`` with its line."""
+    config = parse_robot_config(load_yaml_file(path))
+    return RobotConfig(**{**config.__dict__, "source": Path(path)})
+
+
+def robot_config_from_string(text: str, source: str = "<string>") -> RobotConfig:
+    """Validate a robot config given as YAML text (for tests and generated configs)."""
+    return parse_robot_config(load_yaml(text, source))
+
+
+def parse_robot_config(root: Section) -> RobotConfig:
+    """Validate a parsed YAML root section into a ``RobotConfig``."""
+    devices = _parse_devices(root.section("devices"))
+    drivebase = _parse_drivebase(root.section("drivebase"), devices)
+    odometry_section = root.section("odometry", required=False)
+    odometry = _parse_odometry(odometry_section, devices) if len(odometry_section) else None
+    config = RobotConfig(
+        name=root.str("name", "robot"),
+        loop_period=root.float("loop_period", 0.01, positive=True, max=1.0),
+        backend=root.str("backend", "sim"),
+        devices=devices,
+        drivebase=drivebase,
+        odometry=odometry,
+        root=root,
+    )
+    for backend in BACKEND_SECTIONS:
+        root.raw(backend, None)
+    root.check_keys()
+    return config
+
+
+def _parse_devices(section: Section) -> dict[str, DeviceConfig]:
+    if not len(section):
+        raise section.error(None, "at least one device is needed")
+    devices = {}
+    for name in section:
+        device = section.section(name)
+        kind = device.str("type", choices=DEVICE_TYPES)
+        values: dict = {"inverted": device.bool("inverted", False)}
+        if kind == "motor":
+            values["max_velocity"] = device.float("max_velocity", positive=True)
+        elif kind == "encoder":
+            values["ticks_per_rev"] = device.float("ticks_per_rev", positive=True)
+            values["wheel_radius"] = device.float("wheel_radius", positive=True)
+        for backend in BACKEND_SECTIONS:
+            device.raw(backend, None)
+        device.check_keys()
+        devices[name] = DeviceConfig(name=name, type=kind, section=device, **values)
+    return devices
+
+
+def _device_reference(
+    section: Section, key: str, devices: Mapping[str, DeviceConfig], kinds: tuple[str, ...]
+) -> str:
+    """Read ``key`` as the name of a device of one of ``kinds``."""
+    name = section.str(key)
+    candidates = [n for n, d in devices.items() if d.type in kinds]
+    if name not in devices:
+        raise section.error(key, f"unknown device {name!r}; known: {', '.join(candidates)}")
+    if devices[name].type not in kinds:
+        raise section.error(
+            key,
+            f"device {name!r} is a {devices[name].type}, expected a {' or '.join(kinds)}; "
+            f"candidates: {', '.join(candidates)}",
+        )
+    return name
+
+
+def _parse_motors(
+    section: Section, roles: tuple[str, ...], devices: Mapping[str, DeviceConfig]
+) -> dict[str, str]:
+    motors = {role: _device_reference(section, role, devices, ("motor",)) for role in roles}
+    section.check_keys(roles)
+    seen: dict[str, str] = {}
+    for role, name in motors.items():
+        if name in seen:
+            raise section.error(role, f"device {name!r} is already the {seen[name]} motor")
+        seen[name] = role
+    return motors
+
+
+def _parse_drivebase(section: Section, devices: Mapping[str, DeviceConfig]) -> DrivebaseConfig:
+    kind = section.str("type", choices=("mecanum", "differential"))
+    track_width = section.float("track_width", positive=True)
+    wheel_radius = section.float("wheel_radius", positive=True)
+    if kind == "mecanum":
+        drivebase: DrivebaseConfig = MecanumConfig(
+            track_width=track_width,
+            wheelbase=section.float("wheelbase", positive=True),
+            wheel_radius=wheel_radius,
+            motors=_parse_motors(section.section("motors"), MECANUM_MOTORS, devices),
+        )
+    else:
+        drivebase = DifferentialConfig(
+            track_width=track_width,
+            wheel_radius=wheel_radius,
+            motors=_parse_motors(section.section("motors"), DIFFERENTIAL_MOTORS, devices),
+        )
+    section.check_keys()
+    return drivebase
+
+
+def _parse_odometry(section: Section, devices: Mapping[str, DeviceConfig]) -> OdometryConfig:
+    kind = section.str("type", choices=("three_wheel", "differential"))
+    odometry: OdometryConfig
+    if kind == "three_wheel":
+        wheels: tuple[str, ...] = ("encoder",)
+        odometry = ThreeWheelOdometryConfig(
+            left=_device_reference(section, "left", devices, wheels),
+            right=_device_reference(section, "right", devices, wheels),
+            perpendicular=_device_reference(section, "perpendicular", devices, wheels),
+            track_width=section.float("track_width", positive=True),
+            perpendicular_offset=section.float("perpendicular_offset"),
+        )
+    else:
+        wheels = ("encoder", "motor")
+        imu = _device_reference(section, "imu", devices, ("imu",)) if "imu" in section else None
+        odometry = DifferentialOdometryConfig(
+            left=_device_reference(section, "left", devices, wheels),
+            right=_device_reference(section, "right", devices, wheels),
+            track_width=section.float("track_width", positive=True),
+            imu=imu,
+        )
+    section.check_keys()
+    names = [odometry.left, odometry.right] + (
+        [odometry.perpendicular] if isinstance(odometry, ThreeWheelOdometryConfig) else []
+    )
+    if len(set(names)) != len(names):
+        raise section.error(None, f"each odometry wheel needs its own device, got {names}")
+    return odometry

@@ -1,0 +1,31 @@
+"""The project's exceptions. Every error robotlib raises on bad input is a ``RobotlibError``."""
+
+from __future__ import annotations
+
+
+class RobotlibError(Exception):
+    """Base class of every error robotlib raises on purpose."""
+
+
+class ConfigError(RobotlibError):
+    """A robot config (YAML) or a hardware-map lookup is wrong; the message names the key."""
+
+
+class PathError(RobotlibError):
+    """A pure-pursuit path is malformed; the message names the waypoint index."""
+
+
+class CanError(RobotlibError):
+    """A CAN bus or motor controller fault; the message names the node id."""
+
+
+class CommandError(RobotlibError):
+    """A command was used against the scheduler's composition or scheduling rules."""
+
+
+class OpModeError(RobotlibError):
+    """An opmode could not be found, loaded or run."""
+
+
+class BackendError(RobotlibError):
+    """A hardware backend could not be found or started."""

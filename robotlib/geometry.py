@@ -1,0 +1,477 @@
+"""Immutable 2-D geometry values in the project frame.
+
+The frame (WPILib / ROS REP-103): +x forward, +y left, angles counter-clockwise positive and
+wrapped to (-pi, pi]. Lengths in metres, angles in radians.
+
+``Pose2d.exp`` and ``Pose2d.log`` are the exact SE(2) exponential and logarithm, with series
+expansions near zero rotation so that straight-line motion is exact rather than 0/0.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from typing import NamedTuple
+
+_TWO_PI = 2.0 * math.pi
+_SERIES_THRESHOLD = 1e-4
+DEFAULT_TOLERANCE = 1e-9
+
+
+def wrap_angle(radians: float) -> float:
+    """Wrap an angle to (-pi, pi]."""
+    wrapped = math.remainder(radians, _TWO_PI)
+    return math.pi if wrapped <= -math.pi else wrapped
+
+
+def _check_finite(name: str, *values: float) -> None:
+    for value in values:
+        if not math.isfinite(value):
+            raise ValueError(f"{name}: components must be finite, got {value!r}")
+
+
+class Rotation2d:
+    """An angle in radians, wrapped to (-pi, pi], with its cosine and sine kept alongside."""
+
+    __slots__ = ("_radians", "_cos", "_sin")
+
+    def __init__(self, radians: float = 0.0) -> None:
+        radians = float(radians)
+        _check_finite("Rotation2d", radians)
+        self._radians = wrap_angle(radians)
+        self._cos = math.cos(self._radians)
+        self._sin = math.sin(self._radians)
+
+    @classmethod
+    def from_degrees(cls, degrees: float) -> Rotation2d:
+        return cls(math.radians(degrees))
+
+    @classmethod
+    def from_vector(cls, x: float, y: float) -> Rotation2d:
+        """The direction of the vector (x, y); the zero vector gives angle 0."""
+        norm = math.hypot(x, y)
+        if norm < 1e-12:
+            return cls(0.0)
+        return cls._from_parts(math.atan2(y, x), x / norm, y / norm)
+
+    @classmethod
+    def _from_parts(cls, radians: float, cos: float, sin: float) -> Rotation2d:
+        rotation = cls.__new__(cls)
+        rotation._radians = math.pi if radians <= -math.pi else radians
+        rotation._cos = cos
+        rotation._sin = sin
+        return rotation
+
+    @property
+    def radians(self) -> float:
+        return self._radians
+
+    @property
+    def degrees(self) -> float:
+        return math.degrees(self._radians)
+
+    @property
+    def cos(self) -> float:
+        return self._cos
+
+    @property
+    def sin(self) -> float:
+        return self._sin
+
+    @property
+    def tan(self) -> float:
+        return self._sin / self._cos
+
+    def rotate_by(self, other: Rotation2d) -> Rotation2d:
+        """This angle plus ``other``, composed through cos/sin (no drift from repeated wraps)."""
+        cos = self._cos * other._cos - self._sin * other._sin
+        sin = self._cos * other._sin + self._sin * other._cos
+        return Rotation2d._from_parts(math.atan2(sin, cos), cos, sin)
+
+    def __add__(self, other: Rotation2d) -> Rotation2d:
+        return self.rotate_by(other)
+
+    def __sub__(self, other: Rotation2d) -> Rotation2d:
+        return self.rotate_by(-other)
+
+    def __neg__(self) -> Rotation2d:
+        return Rotation2d._from_parts(-self._radians, self._cos, -self._sin)
+
+    def __mul__(self, scalar: float) -> Rotation2d:
+        return Rotation2d(self._radians * scalar)
+
+    def is_close(self, other: Rotation2d, tolerance: float = DEFAULT_TOLERANCE) -> bool:
+        """True when the two angles differ by at most ``tolerance`` radians (across the wrap)."""
+        return abs(wrap_angle(self._radians - other._radians)) <= tolerance
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Rotation2d):
+            return NotImplemented
+        return self._radians == other._radians
+
+    def __hash__(self) -> int:
+        return hash(self._radians)
+
+    def __repr__(self) -> str:
+        return f"Rotation2d({self._radians!r})"
+
+
+class Translation2d:
+    """A vector (x, y) in metres; a point on the field or an offset in some frame."""
+
+    __slots__ = ("_x", "_y")
+
+    def __init__(self, x: float = 0.0, y: float = 0.0) -> None:
+        x, y = float(x), float(y)
+        _check_finite("Translation2d", x, y)
+        self._x = x
+        self._y = y
+
+    @classmethod
+    def from_polar(cls, distance: float, angle: Rotation2d) -> Translation2d:
+        return cls(distance * angle.cos, distance * angle.sin)
+
+    @property
+    def x(self) -> float:
+        return self._x
+
+    @property
+    def y(self) -> float:
+        return self._y
+
+    def norm(self) -> float:
+        """Length of the vector (m)."""
+        return math.hypot(self._x, self._y)
+
+    def angle(self) -> Rotation2d:
+        """Direction of the vector."""
+        return Rotation2d.from_vector(self._x, self._y)
+
+    def distance(self, other: Translation2d) -> float:
+        """Euclidean distance to ``other`` (m)."""
+        return math.hypot(self._x - other._x, self._y - other._y)
+
+    def rotate_by(self, rotation: Rotation2d) -> Translation2d:
+        """This vector rotated counter-clockwise by ``rotation``."""
+        c, s = rotation.cos, rotation.sin
+        return Translation2d(self._x * c - self._y * s, self._x * s + self._y * c)
+
+    def dot(self, other: Translation2d) -> float:
+        return self._x * other._x + self._y * other._y
+
+    def cross(self, other: Translation2d) -> float:
+        """The z component of the 3-D cross product (positive when ``other`` is to the left)."""
+        return self._x * other._y - self._y * other._x
+
+    def interpolate(self, other: Translation2d, fraction: float) -> Translation2d:
+        """The point ``fraction`` of the way from this point to ``other``."""
+        return Translation2d(
+            self._x + (other._x - self._x) * fraction, self._y + (other._y - self._y) * fraction
+        )
+
+    def __add__(self, other: Translation2d) -> Translation2d:
+        return Translation2d(self._x + other._x, self._y + other._y)
+
+    def __sub__(self, other: Translation2d) -> Translation2d:
+        return Translation2d(self._x - other._x, self._y - other._y)
+
+    def __neg__(self) -> Translation2d:
+        return Translation2d(-self._x, -self._y)
+
+    def __mul__(self, scalar: float) -> Translation2d:
+        return Translation2d(self._x * scalar, self._y * scalar)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, scalar: float) -> Translation2d:
+        return Translation2d(self._x / scalar, self._y / scalar)
+
+    def __iter__(self) -> Iterator[float]:
+        yield self._x
+        yield self._y
+
+    def is_close(self, other: Translation2d, tolerance: float = DEFAULT_TOLERANCE) -> bool:
+        """True when the two points are within ``tolerance`` metres of each other."""
+        return self.distance(other) <= tolerance
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Translation2d):
+            return NotImplemented
+        return self._x == other._x and self._y == other._y
+
+    def __hash__(self) -> int:
+        return hash((self._x, self._y))
+
+    def __repr__(self) -> str:
+        return f"Translation2d(x={self._x!r}, y={self._y!r})"
+
+
+class Twist2d(NamedTuple):
+    """A constant-velocity motion over one step, in the frame of the pose it starts from.
+
+    ``dx`` forward (m), ``dy`` left (m), ``dtheta`` counter-clockwise (rad); not wrapped.
+    """
+
+    dx: float = 0.0
+    dy: float = 0.0
+    dtheta: float = 0.0
+
+    def __mul__(self, scalar: float) -> Twist2d:  # type: ignore[override]
+        return Twist2d(self.dx * scalar, self.dy * scalar, self.dtheta * scalar)
+
+    def is_close(self, other: Twist2d, tolerance: float = DEFAULT_TOLERANCE) -> bool:
+        return (
+            abs(self.dx - other.dx) <= tolerance
+            and abs(self.dy - other.dy) <= tolerance
+            and abs(self.dtheta - other.dtheta) <= tolerance
+        )
+
+
+class Transform2d:
+    """A rigid motion: a translation (in the starting frame) followed by a rotation."""
+
+    __slots__ = ("_translation", "_rotation")
+
+    def __init__(self, x: float = 0.0, y: float = 0.0, rotation: float | Rotation2d = 0.0) -> None:
+        self._translation = Translation2d(x, y)
+        self._rotation = rotation if isinstance(rotation, Rotation2d) else Rotation2d(rotation)
+
+    @classmethod
+    def from_parts(cls, translation: Translation2d, rotation: Rotation2d) -> Transform2d:
+        transform = cls.__new__(cls)
+        transform._translation = translation
+        transform._rotation = rotation
+        return transform
+
+    @classmethod
+    def between(cls, initial: Pose2d, final: Pose2d) -> Transform2d:
+        """The transform that takes ``initial`` to ``final`` (so ``initial + t == final``)."""
+        relative = final.relative_to(initial)
+        return cls.from_parts(relative.translation, relative.rotation)
+
+    @property
+    def translation(self) -> Translation2d:
+        return self._translation
+
+    @property
+    def rotation(self) -> Rotation2d:
+        return self._rotation
+
+    @property
+    def x(self) -> float:
+        return self._translation.x
+
+    @property
+    def y(self) -> float:
+        return self._translation.y
+
+    def inverse(self) -> Transform2d:
+        """The transform that undoes this one."""
+        inverse_rotation = -self._rotation
+        return Transform2d.from_parts(
+            (-self._translation).rotate_by(inverse_rotation), inverse_rotation
+        )
+
+    def __add__(self, other: Transform2d) -> Transform2d:
+        """This transform followed by ``other`` (expressed in the frame this one ends in)."""
+        return Transform2d.from_parts(
+            self._translation + other._translation.rotate_by(self._rotation),
+            self._rotation.rotate_by(other._rotation),
+        )
+
+    def __mul__(self, scalar: float) -> Transform2d:
+        return Transform2d.from_parts(self._translation * scalar, self._rotation * scalar)
+
+    def is_close(self, other: Transform2d, tolerance: float = DEFAULT_TOLERANCE) -> bool:
+        return self._translation.is_close(
+            other._translation, tolerance
+        ) and self._rotation.is_close(other._rotation, tolerance)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Transform2d):
+            return NotImplemented
+        return self._translation == other._translation and self._rotation == other._rotation
+
+    def __hash__(self) -> int:
+        return hash((self._translation, self._rotation))
+
+    def __repr__(self) -> str:
+        return (
+            f"Transform2d(x={self._translation.x!r}, y={self._translation.y!r}, "
+            f"rotation={self._rotation.radians!r})"
+        )
+
+
+class Pose2d:
+    """A position (m) and heading (rad, CCW from +x) on the field, or in some other frame."""
+
+    __slots__ = ("_translation", "_rotation")
+
+    def __init__(self, x: float = 0.0, y: float = 0.0, heading: float | Rotation2d = 0.0) -> None:
+        self._translation = Translation2d(x, y)
+        self._rotation = heading if isinstance(heading, Rotation2d) else Rotation2d(heading)
+
+    @classmethod
+    def from_parts(cls, translation: Translation2d, rotation: Rotation2d) -> Pose2d:
+        pose = cls.__new__(cls)
+        pose._translation = translation
+        pose._rotation = rotation
+        return pose
+
+    @property
+    def x(self) -> float:
+        return self._translation.x
+
+    @property
+    def y(self) -> float:
+        return self._translation.y
+
+    @property
+    def translation(self) -> Translation2d:
+        return self._translation
+
+    @property
+    def rotation(self) -> Rotation2d:
+        return self._rotation
+
+    @property
+    def heading(self) -> float:
+        """Heading in radians, (-pi, pi]."""
+        return self._rotation.radians
+
+    def transform_by(self, transform: Transform2d | Pose2d) -> Pose2d:
+        """Apply ``transform``, expressed in this pose's own frame.
+
+        A ``Pose2d`` is accepted as the transform from the origin to it, so that
+        ``b.transform_by(a.relative_to(b)) == a``.
+        """
+        return Pose2d.from_parts(
+            self._translation + transform.translation.rotate_by(self._rotation),
+            self._rotation.rotate_by(transform.rotation),
+        )
+
+    def __add__(self, transform: Transform2d) -> Pose2d:
+        return self.transform_by(transform)
+
+    def __sub__(self, other: Pose2d) -> Transform2d:
+        """The transform that takes ``other`` to this pose."""
+        return Transform2d.between(other, self)
+
+    def relative_to(self, other: Pose2d) -> Pose2d:
+        """This pose expressed in the frame of ``other``."""
+        inverse = -other._rotation
+        return Pose2d.from_parts(
+            (self._translation - other._translation).rotate_by(inverse),
+            self._rotation.rotate_by(inverse),
+        )
+
+    def exp(self, twist: Twist2d) -> Pose2d:
+        """The pose reached by moving along ``twist`` (in this pose's frame) at constant speed."""
+        dx, dy, dtheta = twist
+        sin_theta = math.sin(dtheta)
+        cos_theta = math.cos(dtheta)
+        if abs(dtheta) < _SERIES_THRESHOLD:
+            theta_sq = dtheta * dtheta
+            s = 1.0 - theta_sq / 6.0 + theta_sq * theta_sq / 120.0
+            c = dtheta / 2.0 - dtheta * theta_sq / 24.0
+        else:
+            s = sin_theta / dtheta
+            c = (1.0 - cos_theta) / dtheta
+        step = Translation2d(dx * s - dy * c, dx * c + dy * s)
+        turn = Rotation2d._from_parts(wrap_angle(dtheta), cos_theta, sin_theta)
+        return Pose2d.from_parts(
+            self._translation + step.rotate_by(self._rotation), self._rotation.rotate_by(turn)
+        )
+
+    def log(self, end: Pose2d) -> Twist2d:
+        """The twist that ``exp`` turns into ``end``; its ``dtheta`` lies in (-pi, pi]."""
+        relative = end.relative_to(self)
+        dtheta = relative.heading
+        half = dtheta / 2.0
+        if abs(dtheta) < _SERIES_THRESHOLD:
+            theta_sq = dtheta * dtheta
+            a = 1.0 - theta_sq / 12.0 - theta_sq * theta_sq / 720.0
+        else:
+            a = half * math.sin(dtheta) / (1.0 - math.cos(dtheta))
+        x, y = relative.x, relative.y
+        return Twist2d(a * x + half * y, -half * x + a * y, dtheta)
+
+    def is_close(
+        self,
+        other: Pose2d,
+        tolerance: float = DEFAULT_TOLERANCE,
+        angle_tolerance: float | None = None,
+    ) -> bool:
+        """True when positions agree within ``tolerance`` m and headings within
+        ``angle_tolerance`` rad (which defaults to ``tolerance``)."""
+        return self._translation.is_close(
+            other._translation, tolerance
+        ) and self._rotation.is_close(
+            other._rotation, tolerance if angle_tolerance is None else angle_tolerance
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Pose2d):
+            return NotImplemented
+        return self._translation == other._translation and self._rotation == other._rotation
+
+    def __hash__(self) -> int:
+        return hash((self._translation, self._rotation))
+
+    def __repr__(self) -> str:
+        return f"Pose2d(x={self.x!r}, y={self.y!r}, heading={self.heading!r})"
+
+
+class ChassisSpeeds(NamedTuple):
+    """Velocity of the robot in its own frame: ``vx`` forward and ``vy`` left (m/s), ``omega``
+    counter-clockwise (rad/s)."""
+
+    vx: float = 0.0
+    vy: float = 0.0
+    omega: float = 0.0
+
+    @classmethod
+    def from_field_relative(
+        cls, vx: float, vy: float, omega: float, robot_heading: float | Rotation2d
+    ) -> ChassisSpeeds:
+        """Robot-frame speeds from field-frame ``vx``, ``vy`` and the robot's field heading."""
+        heading = robot_heading.radians if isinstance(robot_heading, Rotation2d) else robot_heading
+        c, s = math.cos(heading), math.sin(heading)
+        return cls(vx * c + vy * s, -vx * s + vy * c, omega)
+
+    def to_field_relative(self, robot_heading: float | Rotation2d) -> ChassisSpeeds:
+        """These robot-frame speeds expressed in the field frame."""
+        heading = robot_heading.radians if isinstance(robot_heading, Rotation2d) else robot_heading
+        c, s = math.cos(heading), math.sin(heading)
+        return ChassisSpeeds(self.vx * c - self.vy * s, self.vx * s + self.vy * c, self.omega)
+
+    def discretize(self, dt: float) -> ChassisSpeeds:
+        """Speeds that, held for ``dt`` s as a constant twist, end at the pose these speeds would
+        reach if the translation were applied straight; removes the skew a holonomic drive gets
+        when it translates and turns at once."""
+        start = Pose2d()
+        desired = Pose2d(self.vx * dt, self.vy * dt, self.omega * dt)
+        twist = start.log(desired)
+        return ChassisSpeeds(twist.dx / dt, twist.dy / dt, twist.dtheta / dt)
+
+    def __add__(self, other: ChassisSpeeds) -> ChassisSpeeds:  # type: ignore[override]
+        return ChassisSpeeds(self.vx + other.vx, self.vy + other.vy, self.omega + other.omega)
+
+    def __sub__(self, other: ChassisSpeeds) -> ChassisSpeeds:
+        return ChassisSpeeds(self.vx - other.vx, self.vy - other.vy, self.omega - other.omega)
+
+    def __mul__(self, scalar: float) -> ChassisSpeeds:  # type: ignore[override]
+        return ChassisSpeeds(self.vx * scalar, self.vy * scalar, self.omega * scalar)
+
+    def __truediv__(self, scalar: float) -> ChassisSpeeds:
+        return ChassisSpeeds(self.vx / scalar, self.vy / scalar, self.omega / scalar)
+
+    def __neg__(self) -> ChassisSpeeds:
+        return ChassisSpeeds(-self.vx, -self.vy, -self.omega)
+
+    def is_close(self, other: ChassisSpeeds, tolerance: float = DEFAULT_TOLERANCE) -> bool:
+        return (
+            abs(self.vx - other.vx) <= tolerance
+            and abs(self.vy - other.vy) <= tolerance
+            and abs(self.omega - other.omega) <= tolerance
+        )

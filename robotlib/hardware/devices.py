@@ -1,0 +1,181 @@
+"""Device interfaces every backend implements: ``Motor``, ``Encoder``, ``Imu``.
+
+A backend subclasses these and fills in the ``_raw_*`` / ``_apply_*`` methods; the public methods
+here do the part that is the same everywhere (validation, clamping, inversion, offsets), so a motor
+behaves identically in the simulator and on a CAN bus.
+
+Units: a motor's position and velocity are at its output shaft (the wheel), in rad and rad/s.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import abstractmethod
+from enum import Enum
+
+from robotlib.geometry import wrap_angle
+
+
+class ControlMode(Enum):
+    """What the last command asked a motor for."""
+
+    POWER = "power"
+    VELOCITY = "velocity"
+
+
+class Device:
+    """Anything held in a ``HardwareMap``; knows its own name."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.name!r})"
+
+
+class Motor(Device):
+    """A motor with its encoder.
+
+    ``set_power`` takes a normalised duty cycle in [-1, 1] (clamped); ``set_velocity`` takes rad/s
+    at the output shaft, clamped to +-``max_velocity``. ``inverted`` flips the sign of both commands
+    and readings, so a drivebase never has to know which way a motor is mounted.
+    """
+
+    def __init__(self, name: str, max_velocity: float, inverted: bool = False) -> None:
+        super().__init__(name)
+        if not (math.isfinite(max_velocity) and max_velocity > 0.0):
+            raise ValueError(
+                f"motor {name!r}: max_velocity must be > 0 rad/s, got {max_velocity!r}"
+            )
+        self.max_velocity = float(max_velocity)
+        self.inverted = inverted
+        self.mode = ControlMode.POWER
+        self.command = 0.0
+
+    @property
+    def _sign(self) -> float:
+        return -1.0 if self.inverted else 1.0
+
+    def set_power(self, power: float) -> None:
+        """Command a duty cycle in [-1, 1]; values outside are clamped, NaN is refused."""
+        if not math.isfinite(power):
+            raise ValueError(f"motor {self.name!r}: power must be finite, got {power!r}")
+        power = max(-1.0, min(1.0, float(power)))
+        self.mode = ControlMode.POWER
+        self.command = power
+        self._apply_power(power * self._sign)
+
+    def set_velocity(self, velocity: float) -> None:
+        """Command a shaft velocity in rad/s, clamped to +-``max_velocity``; NaN is refused."""
+        if not math.isfinite(velocity):
+            raise ValueError(f"motor {self.name!r}: velocity must be finite, got {velocity!r}")
+        limit = self.max_velocity
+        velocity = max(-limit, min(limit, float(velocity)))
+        self.mode = ControlMode.VELOCITY
+        self.command = velocity
+        self._apply_velocity(velocity * self._sign)
+
+    def stop(self) -> None:
+        """Command zero power."""
+        self.set_power(0.0)
+
+    @property
+    def position(self) -> float:
+        """Encoder position of the output shaft (rad)."""
+        return self._raw_position() * self._sign
+
+    @property
+    def velocity(self) -> float:
+        """Encoder velocity of the output shaft (rad/s)."""
+        return self._raw_velocity() * self._sign
+
+    @abstractmethod
+    def _apply_power(self, power: float) -> None:
+        """Send a duty cycle in [-1, 1] (already clamped and sign-corrected) to the hardware."""
+
+    @abstractmethod
+    def _apply_velocity(self, velocity: float) -> None:
+        """Send a velocity setpoint in rad/s (already clamped and sign-corrected)."""
+
+    @abstractmethod
+    def _raw_position(self) -> float:
+        """Shaft position in rad as the hardware reports it (no inversion applied)."""
+
+    @abstractmethod
+    def _raw_velocity(self) -> float:
+        """Shaft velocity in rad/s as the hardware reports it (no inversion applied)."""
+
+
+class Encoder(Device):
+    """A quadrature encoder on a wheel (typically a dead wheel), read in ticks.
+
+    ``distance`` (m) is the arc the wheel has rolled since the last ``reset()``:
+    ticks / ``ticks_per_rev`` * 2 pi * ``wheel_radius``, sign-flipped when ``inverted``.
+    """
+
+    def __init__(
+        self, name: str, ticks_per_rev: float, wheel_radius: float, inverted: bool = False
+    ) -> None:
+        super().__init__(name)
+        if not (math.isfinite(ticks_per_rev) and ticks_per_rev > 0):
+            raise ValueError(f"encoder {name!r}: ticks_per_rev must be > 0, got {ticks_per_rev!r}")
+        if not (math.isfinite(wheel_radius) and wheel_radius > 0):
+            raise ValueError(f"encoder {name!r}: wheel_radius must be > 0 m, got {wheel_radius!r}")
+        self.ticks_per_rev = float(ticks_per_rev)
+        self.wheel_radius = float(wheel_radius)
+        self.inverted = inverted
+        self._offset = 0
+
+    @property
+    def ticks(self) -> int:
+        """Ticks counted since the last ``reset()`` (sign-corrected)."""
+        raw = self._raw_ticks() - self._offset
+        return -raw if self.inverted else raw
+
+    @property
+    def distance_per_tick(self) -> float:
+        """Metres of wheel travel per tick."""
+        return 2.0 * math.pi * self.wheel_radius / self.ticks_per_rev
+
+    @property
+    def distance(self) -> float:
+        """Metres the wheel has rolled since the last ``reset()``."""
+        return self.ticks * self.distance_per_tick
+
+    def reset(self) -> None:
+        """Make the current reading zero."""
+        self._offset = self._raw_ticks()
+
+    @abstractmethod
+    def _raw_ticks(self) -> int:
+        """The hardware's running tick count."""
+
+
+class Imu(Device):
+    """A gyro / IMU: heading (rad, CCW positive, wrapped to (-pi, pi]) and yaw rate (rad/s)."""
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self._offset = 0.0
+
+    @property
+    def heading(self) -> float:
+        """Heading since the last ``reset_heading`` (rad, (-pi, pi])."""
+        return wrap_angle(self._raw_heading() - self._offset)
+
+    @property
+    def angular_velocity(self) -> float:
+        """Yaw rate (rad/s, CCW positive)."""
+        return self._raw_angular_velocity()
+
+    def reset_heading(self, heading: float = 0.0) -> None:
+        """Declare the current heading to be ``heading`` rad."""
+        self._offset = self._raw_heading() - heading
+
+    @abstractmethod
+    def _raw_heading(self) -> float:
+        """Unwrapped or wrapped yaw as the hardware reports it (rad)."""
+
+    @abstractmethod
+    def _raw_angular_velocity(self) -> float:
+        """Yaw rate as the hardware reports it (rad/s)."""

@@ -1,0 +1,1 @@
+"""The robotlib simulator: drivetrain physics, simulated sensors, the ``sim`` backend."""
