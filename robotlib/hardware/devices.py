@@ -10,7 +10,7 @@ Units: a motor's position and velocity are at its output shaft (the wheel), in r
 from __future__ import annotations
 
 import math
-from abc import abstractmethod
+from abc import ABC, abstractmethod
 from enum import Enum
 
 from robotlib.geometry import wrap_angle
@@ -23,7 +23,7 @@ class ControlMode(Enum):
     VELOCITY = "velocity"
 
 
-class Device:
+class Device(ABC):  # noqa: B024 (a common base, abstract only through its subclasses)
     """Anything held in a ``HardwareMap``; knows its own name."""
 
     def __init__(self, name: str) -> None:
