@@ -7,6 +7,7 @@ Backends read their own sections through ``Section`` so their errors look the sa
 
 from __future__ import annotations
 
+import difflib
 import math
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -148,6 +149,9 @@ class Section:
         self._read.add(key)
         if key not in self._data or self._data[key] is None:
             if default is _REQUIRED:
+                typo = difflib.get_close_matches(key, [str(k) for k in self._data], n=1, cutoff=0.8)
+                if typo and typo[0] != key:
+                    raise self.error(typo[0], f"unknown key; did you mean {key!r}?")
                 raise self.error(None, f"missing required key {key!r}")
             return default
         return self._data[key]

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import importlib
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from importlib import metadata
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from robotlib.errors import BackendError
@@ -21,7 +22,8 @@ from robotlib.hardware.hardware_map import HardwareMap
 if TYPE_CHECKING:
     from robotlib.clock import Clock
     from robotlib.config import RobotConfig
-    from robotlib.geometry import Pose2d
+    from robotlib.geometry import Pose2d, Translation2d
+    from robotlib.runlog import RunLog
 
 ENTRY_POINT_GROUP = "robotlib.backends"
 
@@ -64,6 +66,13 @@ class Backend(ABC):
     def log_values(self) -> Mapping[str, float]:
         """Backend state to record in the run log each loop (e.g. the true pose)."""
         return {}
+
+    def plot(self, log: RunLog, path: Sequence[Translation2d], out: Path) -> Path | None:
+        """Draw a run (the planned ``path``, the logged trajectories) to the PNG file ``out``.
+
+        Returns the file written, or None when this backend has nothing to draw with.
+        """
+        return None
 
     def __enter__(self) -> Backend:
         return self

@@ -1,0 +1,146 @@
+"""The ``robotlib`` command.
+
+    robotlib run FILE.py[:ClassName] --robot ROBOT.yaml [--backend sim] [--realtime] ...
+    robotlib list FILE.py
+    robotlib backends
+
+``main(argv) -> int`` returns the exit code, so tools and tests can run the command in-process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from robotlib.config import load_robot_config
+from robotlib.errors import RobotlibError
+from robotlib.hardware.backend import available_backends
+from robotlib.opmode.loader import find_opmodes, load_opmode_class, opmode_kind, split_spec
+from robotlib.runner import OPMODE_DEFAULT, Runner
+
+#: Exit code for bad usage, a bad config or an opmode that cannot be loaded.
+USAGE_ERROR = 2
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="robotlib", description="Run robotlib opmodes on the simulator or on hardware."
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = commands.add_parser("run", help="run an opmode")
+    run.add_argument("opmode", metavar="FILE.py[:ClassName]", help="the opmode to run")
+    run.add_argument("--robot", required=True, metavar="ROBOT.yaml", help="robot config file")
+    run.add_argument("--backend", help="backend to run on (default: the config's, usually sim)")
+    run.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        help="seconds to run after start (default: the opmode's time_limit, 30 s)",
+    )
+    run.add_argument("--init-time", type=float, default=0.0, metavar="S",
+                     help="seconds of init loops before start (default 0)")
+    run.add_argument("--period", type=float, metavar="S", help="loop period (default: config's)")
+    run.add_argument("--realtime", action="store_true", help="pace a simulated run to the clock")
+    run.add_argument("--out", type=Path, metavar="DIR", help="run folder (default: runs/NAME-TIME)")
+    run.add_argument("--no-plot", action="store_true", help="do not draw the PNG plot")
+    run.add_argument("--quiet", action="store_true", help="do not print telemetry")
+    run.add_argument("--telemetry-interval", type=float, default=1.0, metavar="S",
+                     help="print telemetry at most this often, in clock seconds (default 1)")
+
+    listing = commands.add_parser("list", help="list the opmodes in a file")
+    listing.add_argument("file", metavar="FILE.py")
+
+    commands.add_parser("backends", help="list the backends that can be asked for")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:
+        return int(exit_.code or 0)
+    try:
+        if args.command == "list":
+            return _list(args.file)
+        if args.command == "backends":
+            print("\n".join(available_backends()))
+            return 0
+        return _run(args)
+    except RobotlibError as error:
+        print(f"robotlib: error: {error}", file=sys.stderr)
+        return USAGE_ERROR
+
+
+def console_main() -> None:
+    """Entry point of the ``robotlib`` console script."""
+    sys.exit(main())
+
+
+def _list(file: str) -> int:
+    for cls in find_opmodes(file):
+        limit = "no time limit" if cls.time_limit is None else f"{cls.time_limit:g} s"
+        doc = (cls.__doc__ or "").strip().splitlines()
+        summary = f"  {doc[0]}" if doc else ""
+        print(f"{file}:{cls.__name__}  ({opmode_kind(cls)}, {limit}){summary}")
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    opmode_class = load_opmode_class(args.opmode)
+    config = load_robot_config(args.robot)
+    run_dir = args.out or _default_run_dir(args.opmode, opmode_class.__name__)
+    runner = Runner(
+        opmode_class(),
+        config,
+        backend=args.backend,
+        period=args.period,
+        time_limit=OPMODE_DEFAULT if args.time_limit is None else args.time_limit,
+        init_time=args.init_time,
+        realtime=args.realtime,
+        telemetry_stream=None if args.quiet else sys.stdout,
+        telemetry_interval=args.telemetry_interval,
+        progress_stream=sys.stderr,
+        run_dir=run_dir,
+        plot=not args.no_plot,
+    )
+    print(f"running {opmode_class.__name__} on {runner.backend_name} with {args.robot}")
+    result = runner.run()
+    if result.traceback:
+        print(result.traceback, file=sys.stderr, end="")
+    print(result.summary(), file=sys.stderr if result.error else sys.stdout)
+    if result.final_true_pose is not None and result.final_estimated_pose is not None:
+        true, estimate = result.final_true_pose, result.final_estimated_pose
+        print(
+            f"end pose: true {_pose_text(true)}, odometry {_pose_text(estimate)}, "
+            f"error {true.translation.distance(estimate.translation) * 1000:.1f} mm / "
+            f"{abs((true.rotation - estimate.rotation).radians) * 1000:.1f} mrad"
+        )
+    print(f"simulated {result.sim_time:.2f} s in {result.wall_time:.2f} s wall"
+          if runner.backend is not None and runner.backend.simulated
+          else f"ran {result.sim_time:.2f} s")
+    if result.log_path is not None:
+        print(f"log:  {result.log_path}")
+    if result.plot_path is not None:
+        print(f"plot: {result.plot_path}")
+    return result.exit_code
+
+
+def _pose_text(pose) -> str:
+    return f"({pose.x:.3f} m, {pose.y:.3f} m, {pose.heading:.3f} rad)"
+
+
+def _default_run_dir(spec: str, class_name: str) -> Path:
+    path, _ = split_spec(spec)
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    base = Path("runs") / f"{path.stem}-{class_name}-{stamp}"
+    candidate, n = base, 1
+    while candidate.exists():
+        n += 1
+        candidate = base.with_name(f"{base.name}-{n}")
+    return candidate

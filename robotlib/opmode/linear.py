@@ -1,0 +1,145 @@
+"""``LinearOpMode``: an opmode written as one straight-line method, as in the FTC SDK.
+
+``run_opmode()`` runs in its own thread, in lock step with the runner: the runner runs one loop
+(sensors read, actuators written) each time the opmode reaches a *sync point*: ``idle()``,
+``sleep()``, ``wait_for_start()`` or ``opmode_is_active()``. Only one of the two threads runs at
+a time, so user code needs no locks, and on a simulated clock a 30 s opmode still finishes in a
+fraction of a second.
+
+Code between sync points must not run forever: the runner reports an error when
+``run_opmode`` goes ``sync_timeout`` wall seconds without one (a ``while True:`` with no
+``idle()`` inside).
+
+Once a stop is requested, ``opmode_is_active()`` returns False, and ``idle()``, ``sleep()`` and
+``wait_for_start()`` raise ``OpModeStopped`` to unwind ``run_opmode`` (as the FTC SDK interrupts
+the opmode thread); it derives from ``BaseException`` so ``except Exception`` does not swallow it.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+from types import TracebackType
+
+from robotlib.errors import OpModeError
+from robotlib.opmode.opmode import OpMode
+
+
+class OpModeStopped(BaseException):  # noqa: N818 (it is a control-flow signal, not an error)
+    """Raised inside ``run_opmode`` at a sync point once the opmode has been asked to stop."""
+
+
+class LinearOpMode(OpMode):
+    """Override ``run_opmode()``: set up, ``wait_for_start()``, then drive."""
+
+    #: Wall seconds ``run_opmode`` may run without reaching a sync point.
+    sync_timeout: float = 10.0
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._started = False
+        self._thread: threading.Thread | None = None
+        self._to_opmode = threading.Semaphore(0)
+        self._to_runner = threading.Semaphore(0)
+        self._done = False
+        self._error: tuple[type[BaseException], BaseException, TracebackType | None] | None = None
+
+    def run_opmode(self) -> None:
+        """The whole opmode; must be overridden."""
+        raise OpModeError(f"{self.name} is a LinearOpMode but does not override run_opmode()")
+
+    # -- sync points (the opmode thread) -------------------------------------------------------
+    def idle(self) -> None:
+        """Let one loop of the robot pass."""
+        self._sync()
+
+    def sleep(self, seconds: float) -> None:
+        """Let loops pass until ``seconds`` have passed on the clock."""
+        deadline = self.clock.now() + seconds
+        while self.clock.now() < deadline - 1e-9:
+            self._sync()
+
+    def wait_for_start(self) -> None:
+        """Let init loops pass until the driver presses start."""
+        while not self._started:
+            self._sync()
+
+    def opmode_is_active(self) -> bool:
+        """Let one loop pass, then say whether the opmode is started and not asked to stop."""
+        if self._stop_requested or not self._started:
+            return False
+        self._sync()
+        return not self._stop_requested
+
+    def is_started(self) -> bool:
+        return self._started
+
+    def _sync(self) -> None:
+        if self._stop_requested:
+            raise OpModeStopped()
+        self._to_runner.release()
+        self._to_opmode.acquire()
+        if self._stop_requested:
+            raise OpModeStopped()
+
+    def _thread_main(self) -> None:
+        self._to_opmode.acquire()
+        try:
+            self.run_opmode()
+        except OpModeStopped:
+            pass
+        except BaseException:
+            self._error = sys.exc_info()  # type: ignore[assignment]
+        finally:
+            self._done = True
+            self._to_runner.release()
+
+    # -- the runner's side ---------------------------------------------------------------------
+    @property
+    def finished(self) -> bool:
+        return self._done or self._stop_requested
+
+    def _resume(self) -> None:
+        """Run the opmode thread up to its next sync point (or its end)."""
+        if self._done:
+            return
+        self._to_opmode.release()
+        if not self._to_runner.acquire(timeout=self.sync_timeout):
+            raise OpModeError(
+                f"{self.name}.run_opmode() ran {self.sync_timeout:g} s without reaching a sync "
+                "point; call idle(), sleep() or opmode_is_active() inside its loops"
+            )
+        if self._error is not None:
+            _, error, traceback = self._error
+            self._error = None
+            raise error.with_traceback(traceback)
+
+    def run_init(self) -> None:
+        self._runtime_origin = self.clock.now()
+        self._thread = threading.Thread(
+            target=self._thread_main, name=f"{self.name}.run_opmode", daemon=True
+        )
+        self._thread.start()
+        self._resume()
+
+    def run_init_loop(self) -> None:
+        self._resume()
+
+    def run_start(self) -> None:
+        self._start_time = self.clock.now()
+        self._started = True
+        self._resume()
+
+    def run_loop(self) -> None:
+        self._resume()
+
+    def run_stop(self) -> None:
+        """Ask the opmode to stop and let ``run_opmode`` unwind to its end."""
+        self._stop_requested = True
+        try:
+            while not self._done:
+                self._resume()
+            if self._thread is not None:
+                self._thread.join(timeout=self.sync_timeout)
+        finally:
+            self.stop()

@@ -1,0 +1,134 @@
+"""``OpMode``: the iterative opmode, as in the FTC SDK.
+
+The runner calls ``init()`` once, ``init_loop()`` every loop until start, ``start()`` once,
+``loop()`` every loop until the opmode ends, then ``stop()`` once, which always runs, even
+after an exception in user code. Override the ones you need; each does nothing by default.
+
+The runner attaches, before ``init()``: ``hardware_map``, ``telemetry``, ``gamepad1``,
+``gamepad2``, ``clock`` and ``robot_config``.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, ClassVar
+
+from robotlib.clock import Clock, SimClock
+from robotlib.geometry import Translation2d
+from robotlib.hardware.hardware_map import HardwareMap
+from robotlib.opmode.gamepad import Gamepad
+from robotlib.opmode.telemetry import Telemetry
+
+if TYPE_CHECKING:
+    from robotlib.config import RobotConfig
+
+
+class OpMode:
+    """An iterative opmode: ``init``, ``init_loop``, ``start``, ``loop``, ``stop``.
+
+    ``time_limit`` (s) is how long the runner lets it run after start unless told otherwise
+    (FTC's autonomous period is 30 s, teleop 120 s); ``None`` means until it stops itself.
+    """
+
+    time_limit: ClassVar[float | None] = 30.0
+
+    def __init__(self) -> None:
+        self.clock: Clock = SimClock()
+        self.hardware_map = HardwareMap()
+        self.telemetry = Telemetry(self.clock, stream=None)
+        self.gamepad1 = Gamepad()
+        self.gamepad2 = Gamepad()
+        self.robot_config: RobotConfig | None = None
+        #: Points of the path the robot is meant to follow, drawn in the run's plot.
+        self.plot_path: list[Translation2d] = []
+        self._stop_requested = False
+        self._start_time: float | None = None
+        self._runtime_origin = 0.0
+
+    # -- what users override -------------------------------------------------------------------
+    def init(self) -> None:
+        """Called once when the opmode is selected and initialised."""
+
+    def init_loop(self) -> None:
+        """Called every loop after ``init()`` until start."""
+
+    def start(self) -> None:
+        """Called once when the driver presses start."""
+
+    def loop(self) -> None:
+        """Called every loop after ``start()`` until the opmode ends."""
+
+    def stop(self) -> None:
+        """Called once at the end, whatever ended the run."""
+
+    # -- what users call -----------------------------------------------------------------------
+    def request_op_mode_stop(self) -> None:
+        """Ask the runner to end this opmode after the current loop."""
+        self._stop_requested = True
+
+    def is_stop_requested(self) -> bool:
+        """True once the opmode, the driver or the time limit has asked it to stop."""
+        return self._stop_requested
+
+    @property
+    def runtime(self) -> float:
+        """Seconds since ``init()`` or the last ``reset_runtime()``."""
+        return self.clock.now() - self._runtime_origin
+
+    def reset_runtime(self) -> None:
+        self._runtime_origin = self.clock.now()
+
+    @property
+    def time_since_start(self) -> float:
+        """Seconds since ``start()`` (0 before start)."""
+        return 0.0 if self._start_time is None else self.clock.now() - self._start_time
+
+    @property
+    def name(self) -> str:
+        return type(self).__name__
+
+    # -- the runner's side ---------------------------------------------------------------------
+    def attach(
+        self,
+        *,
+        clock: Clock,
+        hardware_map: HardwareMap,
+        telemetry: Telemetry,
+        robot_config: RobotConfig | None = None,
+        gamepad1: Gamepad | None = None,
+        gamepad2: Gamepad | None = None,
+    ) -> None:
+        """Give the opmode its clock, devices and telemetry; the runner calls this before init."""
+        self.clock = clock
+        self.hardware_map = hardware_map
+        self.telemetry = telemetry
+        self.robot_config = robot_config
+        self.gamepad1 = gamepad1 if gamepad1 is not None else Gamepad()
+        self.gamepad2 = gamepad2 if gamepad2 is not None else Gamepad()
+
+    @property
+    def finished(self) -> bool:
+        """True when the opmode has ended by itself (the runner stops looping)."""
+        return self._stop_requested
+
+    def run_init(self) -> None:
+        """The init phase (runner)."""
+        self._runtime_origin = self.clock.now()
+        self.init()
+
+    def run_init_loop(self) -> None:
+        """One loop of the init phase (runner)."""
+        self.init_loop()
+
+    def run_start(self) -> None:
+        """The start (runner)."""
+        self._start_time = self.clock.now()
+        self.start()
+
+    def run_loop(self) -> None:
+        """One loop of the run phase (runner)."""
+        self.loop()
+
+    def run_stop(self) -> None:
+        """The stop phase (runner); runs once whatever ended the run."""
+        self._stop_requested = True
+        self.stop()

@@ -1,0 +1,88 @@
+"""``Telemetry``: what an opmode reports to the driver, printed at a rate limit and logged.
+
+As on the FTC Driver Station, items added with ``add_data`` / ``add_line`` are gathered into a
+frame and sent by ``update()``, which then clears them. A frame is printed at most once per
+``interval`` seconds of the clock it was given (so a simulated run prints in simulated time), and
+the runner records the latest frame's data in the run log next to the loop time.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any, TextIO
+
+from robotlib.clock import Clock, MonotonicClock
+
+#: The FTC Driver Station's default transmission interval (s).
+DEFAULT_INTERVAL = 0.25
+
+
+class Telemetry:
+    """Captioned values and free lines for the driver, sent a frame at a time."""
+
+    def __init__(
+        self,
+        clock: Clock | None = None,
+        *,
+        interval: float = DEFAULT_INTERVAL,
+        stream: TextIO | None = sys.stdout,
+    ) -> None:
+        self.clock: Clock = clock if clock is not None else MonotonicClock()
+        self.interval = interval
+        self.stream = stream
+        self._items: list[tuple[str, Any]] = []
+        self._lines: list[str] = []
+        self._last_print: float | None = None
+        #: The data of the last frame sent by ``update()``, caption -> value.
+        self.data: dict[str, Any] = {}
+        #: The free lines of the last frame sent by ``update()``.
+        self.lines: list[str] = []
+        #: How many frames have been printed.
+        self.frames_printed = 0
+
+    def add_data(self, caption: str, value: Any, fmt: str | None = None) -> Telemetry:
+        """Add ``caption: value`` to the frame; ``fmt`` is a format spec such as ``".2f"``."""
+        if fmt is not None:
+            value = format(value, fmt)
+        self._items.append((str(caption), value))
+        return self
+
+    def add_line(self, text: str = "") -> Telemetry:
+        """Add a free line of text to the frame."""
+        self._lines.append(str(text))
+        return self
+
+    def clear(self) -> None:
+        """Drop the items added since the last ``update()``."""
+        self._items.clear()
+        self._lines.clear()
+
+    def update(self) -> bool:
+        """Send the frame: it becomes ``data``/``lines``, and is printed if the rate limit allows.
+
+        Returns True when the frame was printed.
+        """
+        self.data = dict(self._items)
+        self.lines = list(self._lines)
+        self.clear()
+        now = self.clock.now()
+        if self._last_print is not None and now - self._last_print < self.interval:
+            return False
+        self._last_print = now
+        if self.stream is not None and (self.data or self.lines):
+            self.stream.write(self.render(now) + "\n")
+            self.frames_printed += 1
+        return True
+
+    def render(self, now: float | None = None) -> str:
+        """The last frame on one line: ``[  1.25 s] caption: value | caption: value | line``."""
+        parts = [f"{caption}: {_short(value)}" for caption, value in self.data.items()]
+        parts.extend(self.lines)
+        stamp = f"[{now:7.2f} s] " if now is not None else ""
+        return stamp + " | ".join(parts)
+
+
+def _short(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)

@@ -1,0 +1,86 @@
+"""Robot config loading: what loads, and errors that name file, line and key."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from robotlib.config import (
+    DifferentialConfig,
+    MecanumConfig,
+    ThreeWheelOdometryConfig,
+    load_robot_config,
+    robot_config_from_string,
+)
+from robotlib.errors import ConfigError
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+MECANUM = (EXAMPLES / "mecanum.yaml").read_text()
+
+
+def test_example_configs_load():
+    mecanum = load_robot_config(EXAMPLES / "mecanum.yaml")
+    assert isinstance(mecanum.drivebase, MecanumConfig)
+    assert mecanum.drivebase.motors["front_right"] == "fr"
+    assert mecanum.devices["fr"].inverted
+    assert isinstance(mecanum.odometry, ThreeWheelOdometryConfig)
+    assert mecanum.odometry.perpendicular_offset == -0.10
+    assert mecanum.loop_period == 0.01
+    differential = load_robot_config(EXAMPLES / "differential.yaml")
+    assert isinstance(differential.drivebase, DifferentialConfig)
+
+
+def line_of(text: str, fragment: str) -> int:
+    return next(i for i, line in enumerate(text.splitlines(), 1) if fragment in line)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "key", "message"),
+    [
+        ("front_left: fl,", "front_left: fl2,", "drivebase.motors.front_left",
+         "unknown device 'fl2'; known: fl, fr, bl, br"),
+        ("track_width: 0.36", "track_width: -0.36", "drivebase.track_width", "must be > 0"),
+        ("type: mecanum", "type: mechanum", "drivebase.type", "expected one of: mecanum"),
+        ("loop_period: 0.01", "loop_period: fast", "loop_period", "expected a number"),
+        ("perpendicular_offset: -0.10", "perpendicular_offset: .nan",
+         "odometry.perpendicular_offset", "must be finite"),
+        ("fr: {type: motor, max_velocity: 32.7, inverted: true}",
+         "fr: {type: motor, max_velocity: 32.7, inverted: yes please}",
+         "devices.fr.inverted", "expected true or false"),
+        ("perpendicular: odo_perp", "perpendicular: imu", "odometry.perpendicular",
+         "is a imu, expected a encoder"),
+        ("  wheelbase: 0.30", "  wheel_base: 0.30", "drivebase.wheel_base",
+         "unknown key; did you mean 'wheelbase'?"),
+        ("back_right: br}", "back_right: fl}", "drivebase.motors.back_right",
+         "already the front_left motor"),
+    ],
+)
+def test_errors_name_file_line_and_key(old, new, key, message):
+    assert old in MECANUM
+    text = MECANUM.replace(old, new)
+    with pytest.raises(ConfigError) as caught:
+        robot_config_from_string(text, "mecanum.yaml")
+    assert f"mecanum.yaml:{line_of(text, new)}: {key}: " in str(caught.value)
+    assert message in str(caught.value)
+
+
+def test_missing_required_key_names_the_section():
+    text = MECANUM.replace("  wheel_radius: 0.048\n", "")
+    with pytest.raises(ConfigError, match=r"mecanum.yaml:\d+: drivebase: missing required key "
+                                          r"'wheel_radius'"):
+        robot_config_from_string(text, "mecanum.yaml")
+
+
+def test_invalid_yaml_and_missing_file_are_config_errors(tmp_path):
+    with pytest.raises(ConfigError, match=r"bad.yaml:\d: not valid YAML"):
+        robot_config_from_string("devices:\n  - [unclosed\n", "bad.yaml")
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_robot_config(tmp_path / "nope.yaml")
+    with pytest.raises(ConfigError, match="duplicate key 'fl'"):
+        robot_config_from_string(MECANUM.replace("  fr:", "  fl:", 1), "dup.yaml")
+
+
+def test_top_level_must_be_a_mapping():
+    with pytest.raises(ConfigError, match="top level must be a mapping"):
+        robot_config_from_string("- 1\n- 2\n", "list.yaml")

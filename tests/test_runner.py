@@ -1,0 +1,129 @@
+"""Runner: time limits, error paths, safety on the way out, the run log."""
+
+from __future__ import annotations
+
+import pytest
+from fake_backend import FakeBackend, fake_config
+
+from robotlib.command import CommandScheduler
+from robotlib.hardware import Motor, register_backend
+from robotlib.opmode import OpMode
+from robotlib.runlog import read_csv
+from robotlib.runner import ERROR, INTERRUPTED, TIME_LIMIT, Runner
+
+
+@pytest.fixture(autouse=True)
+def fake_backend():
+    register_backend("fake", FakeBackend)
+    FakeBackend.events.clear()
+    FakeBackend.instances.clear()
+    yield
+    CommandScheduler.reset_instance()
+
+
+class Drives(OpMode):
+    """Sets both motors to full power every loop and reports a number."""
+
+    time_limit = 0.1
+
+    def init(self):
+        self.left = self.hardware_map.get(Motor, "left")
+        self.right = self.hardware_map.get(Motor, "right")
+
+    def loop(self):
+        self.left.set_power(1.0)
+        self.right.set_power(1.0)
+        self.telemetry.add_data("speed", 1.5)
+        self.telemetry.update()
+
+
+def run(opmode, **options):
+    options.setdefault("telemetry_stream", None)
+    return Runner(opmode, fake_config(), **options).run()
+
+
+def test_time_limit_counts_from_start_and_motors_end_stopped(tmp_path):
+    result = run(Drives(), init_time=0.05, run_dir=tmp_path)
+    assert result.reason == TIME_LIMIT
+    assert result.sim_time == pytest.approx(0.15, abs=1e-9)
+    backend = FakeBackend.instances[0]
+    assert backend.closed
+    assert backend.motor_commands_at_close == {"left": 0.0, "right": 0.0}
+
+
+class Crashes(Drives):
+    """Raises in one chosen phase."""
+
+    def __init__(self, phase):
+        super().__init__()
+        self.phase = phase
+        self.stopped = False
+
+    def fail_if(self, name):
+        if name == self.phase:
+            raise RuntimeError(f"failed in {name}")
+
+    def init(self):
+        super().init()
+        self.fail_if("init")
+
+    def start(self):
+        self.fail_if("start")
+
+    def loop(self):
+        super().loop()
+        self.fail_if("loop")
+
+    def stop(self):
+        self.stopped = True
+        self.fail_if("stop")
+
+
+@pytest.mark.parametrize("phase", ["init", "start", "loop", "stop"])
+def test_exception_in_any_phase_ends_cleanly(phase, tmp_path):
+    opmode = Crashes(phase)
+    result = run(opmode, run_dir=tmp_path)
+    assert result.reason == ERROR
+    assert result.exit_code == 1
+    assert result.error_phase == phase
+    assert f"failed in {phase}" in result.traceback
+    assert f"failed in {phase}" in result.summary()
+    assert opmode.stopped  # the stop phase ran
+    assert FakeBackend.instances[0].closed
+    assert FakeBackend.instances[0].motor_commands_at_close == {"left": 0.0, "right": 0.0}
+    assert (tmp_path / "log.csv").exists()  # the log was flushed
+
+
+def test_keyboard_interrupt_stops_cleanly():
+    class CtrlC(Drives):
+        def loop(self):
+            super().loop()
+            if self.time_since_start > 0.02:
+                raise KeyboardInterrupt
+
+        def stop(self):
+            self.stopped = True
+
+    opmode = CtrlC()
+    result = run(opmode)
+    assert result.reason == INTERRUPTED
+    assert result.exit_code == 130
+    assert opmode.stopped
+    assert FakeBackend.instances[0].closed
+
+
+def test_run_log_has_time_backend_values_and_telemetry(tmp_path):
+    result = run(Drives(), run_dir=tmp_path)
+    log = read_csv(result.log_path)
+    assert log.has_columns("time", "loop_us", "true_x", "telemetry.speed")
+    times = log.column("time")
+    assert times[0] == 0.0
+    assert times[-1] == pytest.approx(0.11)  # start at 0.01, then 0.1 s
+    assert all(b - a == pytest.approx(0.01) for a, b in zip(times, times[1:], strict=False))
+    assert log.column("telemetry.speed")[-1] == 1.5
+    assert result.final_true_pose is not None
+
+
+def test_realtime_flag_paces_a_simulated_run():
+    result = run(Drives(), realtime=True, time_limit=0.2)
+    assert result.wall_time >= 0.18
