@@ -29,3 +29,18 @@ class OpModeError(RobotlibError):
 
 class BackendError(RobotlibError):
     """A hardware backend could not be found or started."""
+
+
+class IllegalCommandUse(CommandError):
+    """A command broke a composition or scheduling rule.
+
+    The message states the rule and names the commands and subsystems involved; the same objects
+    are attributes of the exception (for example ``err.command``, ``err.common``), listed in
+    ``err.context``.
+    """
+
+    def __init__(self, message: str, **context: object) -> None:
+        super().__init__(message)
+        self.context: dict[str, object] = dict(context)
+        for key, value in context.items():
+            setattr(self, key, value)

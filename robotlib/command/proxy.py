@@ -1,0 +1,86 @@
+"""Commands that schedule other commands independently: ``ScheduleCommand``, ``ProxyCommand``."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from robotlib.command.command import Command
+from robotlib.command.scheduler import CommandScheduler
+from robotlib.errors import CommandError
+
+
+class ScheduleCommand(Command):
+    """Schedules ``commands`` when it starts and finishes at once; they run on their own.
+
+    It requires nothing, and does not end or wait for the commands it scheduled. Runs while
+    disabled.
+    """
+
+    def __init__(self, *commands: Command) -> None:
+        for command in commands:
+            if not isinstance(command, Command):
+                raise CommandError(f"ScheduleCommand: expected Commands, got {command!r}")
+        self._to_schedule = commands
+
+    def initialize(self) -> None:
+        """Schedule the commands."""
+        CommandScheduler.get_instance().schedule(*self._to_schedule)
+
+    def is_finished(self) -> bool:
+        """Always: it finishes in its first loop."""
+        return True
+
+    def runs_when_disabled(self) -> bool:
+        """True."""
+        return True
+
+
+class ProxyCommand(Command):
+    """Schedules a command on its own when it starts, and finishes when that command ends.
+
+    ``command`` is a command or a zero-argument callable returning one (called at each start).
+    The proxy requires nothing: the proxied command takes its requirements when it is scheduled,
+    so a group containing a proxy does not hold them. Interrupting the proxy cancels the proxied
+    command. Runs while disabled.
+    """
+
+    def __init__(self, command: Command | Callable[[], Command]) -> None:
+        if isinstance(command, Command):
+            target = command
+            self._supplier: Callable[[], Command] = lambda: target
+            self.set_name(f"Proxy({command.get_name()})")
+        elif callable(command):
+            self._supplier = command
+        else:
+            raise CommandError(
+                f"ProxyCommand: expected a Command or a callable returning one, got {command!r}"
+            )
+        self._command: Command | None = None
+
+    def initialize(self) -> None:
+        """Get the command and schedule it."""
+        command = self._supplier()
+        if not isinstance(command, Command):
+            raise CommandError(
+                f"{self.get_name()}: the supplier returned {command!r}, not a Command"
+            )
+        self._command = command
+        command.schedule()
+
+    def is_finished(self) -> bool:
+        """True once the proxied command is neither scheduled nor waiting to be scheduled."""
+        command = self._command
+        if command is None:
+            return True
+        scheduler = CommandScheduler.get_instance()
+        return not (scheduler.is_scheduled(command) or scheduler._is_queued_for_schedule(command))
+
+    def end(self, interrupted: bool) -> None:
+        """If interrupted, cancel the proxied command."""
+        if interrupted and self._command is not None:
+            self._command.cancel()
+        self._command = None
+
+    def runs_when_disabled(self) -> bool:
+        """True."""
+        return True

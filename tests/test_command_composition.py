@@ -1,0 +1,132 @@
+"""Composition rules: errors are IllegalCommandUse (a CommandError) naming what broke the rule."""
+
+from __future__ import annotations
+
+import pytest
+
+from robotlib.command import (
+    CommandError,
+    CommandScheduler,
+    ConditionalCommand,
+    IllegalCommandUse,
+    InstantCommand,
+    ParallelCommandGroup,
+    ParallelDeadlineGroup,
+    ParallelRaceGroup,
+    RunCommand,
+    SelectCommand,
+    SequentialCommandGroup,
+    Subsystem,
+    Trigger,
+    WaitCommand,
+)
+from robotlib.errors import RobotlibError
+
+
+class Part(Subsystem):
+    def __init__(self, name: str) -> None:
+        self.set_name(name)
+
+
+def named(name: str, *requirements: Subsystem) -> RunCommand:
+    cmd = RunCommand(lambda: None, *requirements)
+    cmd.set_name(name)
+    return cmd
+
+
+def test_illegal_command_use_is_a_command_error():
+    assert issubclass(IllegalCommandUse, CommandError)
+    assert issubclass(CommandError, RobotlibError)
+
+
+def test_member_of_a_group_cannot_be_scheduled_alone():
+    member = named("Drive")
+    group = SequentialCommandGroup(member)
+    with pytest.raises(IllegalCommandUse, match="'Drive'.*composition") as info:
+        member.schedule()
+    assert info.value.command is member
+    assert not member.is_scheduled()
+    group.schedule()
+    assert group.is_scheduled()
+
+
+def test_member_of_a_group_cannot_join_a_second_group():
+    member = named("Drive")
+    ParallelCommandGroup(member)
+    for make in (
+        SequentialCommandGroup,
+        ParallelCommandGroup,
+        ParallelRaceGroup,
+        lambda c: ParallelDeadlineGroup(c),
+        lambda c: ParallelDeadlineGroup(WaitCommand(1.0), c),
+        lambda c: c.with_timeout(1.0),
+        lambda c: c.repeatedly(),
+        lambda c: ConditionalCommand(c, InstantCommand(), lambda: True),
+        lambda c: SelectCommand(lambda: 1, {1: c}),
+    ):
+        with pytest.raises(IllegalCommandUse, match="'Drive'"):
+            make(member)
+
+
+def test_the_same_command_twice_in_one_group_is_refused():
+    cmd = named("Twice")
+    with pytest.raises(IllegalCommandUse, match="'Twice'.*twice"):
+        SequentialCommandGroup(cmd, cmd)
+    assert not cmd.is_composed()
+
+
+def test_a_scheduled_command_cannot_be_composed():
+    cmd = named("Busy")
+    cmd.schedule()
+    with pytest.raises(IllegalCommandUse, match="'Busy'.*scheduled"):
+        SequentialCommandGroup(cmd)
+    assert not cmd.is_composed()
+
+
+def test_parallel_members_sharing_a_subsystem_are_refused_naming_it():
+    arm, claw = Part("arm"), Part("claw")
+    first, second = named("Lift", arm), named("Grab", claw, arm)
+    for group in (ParallelCommandGroup, ParallelRaceGroup, ParallelDeadlineGroup):
+        with pytest.raises(IllegalCommandUse, match="'Lift' and 'Grab' both require 'arm'") as info:
+            group(named("Lift", arm), named("Grab", claw, arm))
+        assert info.value.common == {arm}
+    # a failed composition leaves its members free
+    with pytest.raises(IllegalCommandUse):
+        ParallelCommandGroup(first, second)
+    assert not first.is_composed() and not second.is_composed()
+    first.schedule()
+
+
+def test_sequential_members_may_share_subsystems():
+    arm = Part("arm")
+    group = SequentialCommandGroup(named("A", arm), named("B", arm))
+    assert set(group.get_requirements()) == {arm}
+
+
+def test_add_commands_to_parallel_group_checks_existing_members():
+    arm = Part("arm")
+    group = ParallelCommandGroup(named("A", arm))
+    with pytest.raises(IllegalCommandUse, match="'A' and 'B' both require 'arm'"):
+        group.add_commands(named("B", arm))
+
+
+def test_groups_reject_non_commands():
+    with pytest.raises(CommandError, match="expected Command"):
+        SequentialCommandGroup(lambda: None)
+    with pytest.raises(CommandError):
+        ParallelDeadlineGroup("deadline")
+
+
+def test_composed_command_cannot_be_bound_to_a_trigger():
+    member = named("Member")
+    SequentialCommandGroup(member)
+    with pytest.raises(CommandError, match="'Member'"):
+        Trigger(lambda: False).on_true(member)
+
+
+def test_composition_registry_lives_in_the_scheduler():
+    member = named("M")
+    SequentialCommandGroup(member)
+    assert CommandScheduler.get_instance().is_composed(member)
+    CommandScheduler.reset_instance()
+    assert not CommandScheduler.get_instance().is_composed(member)
