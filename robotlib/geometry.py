@@ -30,6 +30,17 @@ def _check_finite(name: str, *values: float) -> None:
             raise ValueError(f"{name}: components must be finite, got {value!r}")
 
 
+def _log_coefficients(dtheta: float) -> tuple[float, float]:
+    """``(a, dtheta / 2)`` with ``a = (dtheta / 2) * cot(dtheta / 2)``: the SE(2) log's inverse
+    V matrix is ``[[a, half], [-half, a]]``. Written with half-angle sine and cosine, so it does
+    not lose precision to ``1 - cos(dtheta)`` cancelling just above the series threshold."""
+    half = dtheta / 2.0
+    if abs(dtheta) < _SERIES_THRESHOLD:
+        theta_sq = dtheta * dtheta
+        return 1.0 - theta_sq / 12.0 - theta_sq * theta_sq / 720.0, half
+    return half * math.cos(half) / math.sin(half), half
+
+
 class Rotation2d:
     """An angle in radians, wrapped to (-pi, pi], with its cosine and sine kept alongside."""
 
@@ -49,6 +60,7 @@ class Rotation2d:
     @classmethod
     def from_vector(cls, x: float, y: float) -> Rotation2d:
         """The direction of the vector (x, y); the zero vector gives angle 0."""
+        _check_finite("Rotation2d.from_vector", x, y)
         norm = math.hypot(x, y)
         if norm < 1e-12:
             return cls(0.0)
@@ -219,6 +231,9 @@ class Twist2d(NamedTuple):
     def __mul__(self, scalar: float) -> Twist2d:  # type: ignore[override]
         return Twist2d(self.dx * scalar, self.dy * scalar, self.dtheta * scalar)
 
+    # Without this, ``2 * twist`` would be tuple repetition (a 6-tuple).
+    __rmul__ = __mul__  # type: ignore[assignment]
+
     def is_close(self, other: Twist2d, tolerance: float = DEFAULT_TOLERANCE) -> bool:
         return (
             abs(self.dx - other.dx) <= tolerance
@@ -376,7 +391,9 @@ class Pose2d:
             c = dtheta / 2.0 - dtheta * theta_sq / 24.0
         else:
             s = sin_theta / dtheta
-            c = (1.0 - cos_theta) / dtheta
+            # (1 - cos) / theta, in the half-angle form that does not cancel for small theta
+            sin_half = math.sin(dtheta / 2.0)
+            c = 2.0 * sin_half * sin_half / dtheta
         step = Translation2d(dx * s - dy * c, dx * c + dy * s)
         turn = Rotation2d._from_parts(wrap_angle(dtheta), cos_theta, sin_theta)
         return Pose2d.from_parts(
@@ -387,12 +404,7 @@ class Pose2d:
         """The twist that ``exp`` turns into ``end``; its ``dtheta`` lies in (-pi, pi]."""
         relative = end.relative_to(self)
         dtheta = relative.heading
-        half = dtheta / 2.0
-        if abs(dtheta) < _SERIES_THRESHOLD:
-            theta_sq = dtheta * dtheta
-            a = 1.0 - theta_sq / 12.0 - theta_sq * theta_sq / 720.0
-        else:
-            a = half * math.sin(dtheta) / (1.0 - math.cos(dtheta))
+        a, half = _log_coefficients(dtheta)
         x, y = relative.x, relative.y
         return Twist2d(a * x + half * y, -half * x + a * y, dtheta)
 
@@ -448,11 +460,23 @@ class ChassisSpeeds(NamedTuple):
     def discretize(self, dt: float) -> ChassisSpeeds:
         """Speeds that, held for ``dt`` s as a constant twist, end at the pose these speeds would
         reach if the translation were applied straight; removes the skew a holonomic drive gets
-        when it translates and turns at once."""
-        start = Pose2d()
-        desired = Pose2d(self.vx * dt, self.vy * dt, self.omega * dt)
-        twist = start.log(desired)
-        return ChassisSpeeds(twist.dx / dt, twist.dy / dt, twist.dtheta / dt)
+        when it translates and turns at once. ``omega`` is unchanged.
+
+        ``dt`` must be > 0 s and the turn per step ``|omega * dt|`` below 2 pi (at a whole turn
+        no constant twist reaches a displaced pose)."""
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"ChassisSpeeds.discretize: dt must be finite and > 0 s, got {dt!r}")
+        _check_finite("ChassisSpeeds", self.vx, self.vy, self.omega)
+        dtheta = self.omega * dt
+        if abs(dtheta) >= _TWO_PI:
+            raise ValueError(
+                f"ChassisSpeeds.discretize: omega * dt must be below 2 pi rad, got {dtheta!r}"
+            )
+        # The log of Pose2d(vx dt, vy dt, omega dt), divided by dt; the angle is not wrapped, so
+        # a turn of more than pi per step keeps its sign.
+        a, half = _log_coefficients(dtheta)
+        vx, vy = self.vx, self.vy
+        return ChassisSpeeds(a * vx + half * vy, -half * vx + a * vy, self.omega)
 
     def __add__(self, other: ChassisSpeeds) -> ChassisSpeeds:  # type: ignore[override]
         return ChassisSpeeds(self.vx + other.vx, self.vy + other.vy, self.omega + other.omega)
@@ -462,6 +486,9 @@ class ChassisSpeeds(NamedTuple):
 
     def __mul__(self, scalar: float) -> ChassisSpeeds:  # type: ignore[override]
         return ChassisSpeeds(self.vx * scalar, self.vy * scalar, self.omega * scalar)
+
+    # Without this, ``2 * speeds`` would be tuple repetition (a 6-tuple).
+    __rmul__ = __mul__  # type: ignore[assignment]
 
     def __truediv__(self, scalar: float) -> ChassisSpeeds:
         return ChassisSpeeds(self.vx / scalar, self.vy / scalar, self.omega / scalar)

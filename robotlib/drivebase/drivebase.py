@@ -1,0 +1,163 @@
+"""``Drivebase``: what mecanum and differential drive subsystems share.
+
+Frame: robot frame, +x forward, +y left, omega counter-clockwise positive; SI units. Wheel
+speeds are tread speeds (m/s); motors are commanded at the wheel shaft in rad/s
+(``speed / wheel_radius``) or as a normalised power in [-1, 1].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Generic, Protocol, TypeVar
+
+from robotlib.command import Subsystem
+from robotlib.drivebase.kinematics import DifferentialWheelSpeeds, MecanumWheelSpeeds
+from robotlib.geometry import ChassisSpeeds
+from robotlib.hardware.devices import Motor
+from robotlib.validation import positive
+
+W = TypeVar("W", MecanumWheelSpeeds, DifferentialWheelSpeeds)
+
+
+class _Kinematics(Protocol[W]):
+    def to_wheel_speeds(self, speeds: ChassisSpeeds) -> W: ...
+
+    def to_chassis_speeds(self, wheels: W) -> ChassisSpeeds: ...
+
+
+class Drivebase(Subsystem, Generic[W]):
+    """A drive subsystem over ``Motor``s, one per entry of its wheel-speed tuple ``W``.
+
+    ``drive(speeds)`` takes robot-frame ``ChassisSpeeds`` (m/s, rad/s), turns them into wheel
+    speeds, scales them all down together so none exceeds ``max_wheel_speed`` (which keeps the
+    direction of motion), and commands each motor ``speed / wheel_radius`` rad/s. Motor
+    inversion is the motor's business (``Motor.inverted``).
+
+    ``commanded_speeds`` is the last ``ChassisSpeeds`` asked for (for power commands: the speeds
+    the normalised powers stand for, taking power 1 as ``max_speed``); ``log_values()`` reports
+    it as ``cmd_vx``, ``cmd_vy`` (m/s) and ``cmd_omega`` (rad/s).
+    """
+
+    def __init__(
+        self,
+        motors: Sequence[Motor],
+        wheel_type: type[W],
+        kinematics: _Kinematics[W],
+        *,
+        wheel_radius: float,
+        max_wheel_speed: float | None = None,
+    ) -> None:
+        super().__init__()
+        name = type(self).__name__
+        for role, motor in zip(wheel_type._fields, motors, strict=True):
+            if not isinstance(motor, Motor):
+                raise TypeError(f"{name}: {role} must be a Motor, got {motor!r}")
+        if len({id(m) for m in motors}) != len(motors):
+            raise ValueError(f"{name}: each wheel needs its own motor, got {list(motors)}")
+        self._motors = tuple(motors)
+        self._wheel_type = wheel_type
+        self._kinematics = kinematics
+        self._wheel_radius = positive(f"{name}: wheel_radius", wheel_radius)
+        self._inverse_radius = 1.0 / self._wheel_radius
+        self._max_speed = min(m.max_velocity for m in motors) * self._wheel_radius
+        if max_wheel_speed is None:
+            self._max_wheel_speed = self._max_speed
+        else:
+            self._max_wheel_speed = positive(f"{name}: max_wheel_speed", max_wheel_speed)
+            if self._max_wheel_speed > self._max_speed:
+                raise ValueError(
+                    f"{name}: max_wheel_speed {max_wheel_speed!r} m/s is above what the slowest "
+                    f"motor can do ({self._max_speed!r} m/s); motors would clip one by one"
+                )
+        # The wheel that moves fastest in a pure spin sets the top rotation rate.
+        spin = kinematics.to_wheel_speeds(ChassisSpeeds(0.0, 0.0, 1.0))
+        self._max_angular_speed = self._max_speed / max(abs(w) for w in spin)
+        self._commanded = ChassisSpeeds()
+
+    # ------------------------------------------------------------------------------ geometry
+
+    @property
+    def kinematics(self) -> _Kinematics[W]:
+        """The kinematics object (pure geometry) this drive uses."""
+        return self._kinematics
+
+    @property
+    def motors(self) -> tuple[Motor, ...]:
+        """The motors, in the order of the wheel-speed tuple's fields."""
+        return self._motors
+
+    @property
+    def wheel_radius(self) -> float:
+        """Drive wheel radius (m)."""
+        return self._wheel_radius
+
+    @property
+    def max_speed(self) -> float:
+        """Top tread speed (m/s): the slowest motor's ``max_velocity`` times the wheel radius."""
+        return self._max_speed
+
+    @property
+    def max_wheel_speed(self) -> float:
+        """The tread speed (m/s) ``drive()`` desaturates to; ``max_speed`` unless set lower."""
+        return self._max_wheel_speed
+
+    @property
+    def max_angular_speed(self) -> float:
+        """Top rotation rate in place (rad/s) with every wheel at ``max_speed``."""
+        return self._max_angular_speed
+
+    # ------------------------------------------------------------------------------ commands
+
+    def drive(self, speeds: ChassisSpeeds) -> None:
+        """Drive at robot-frame ``speeds`` (m/s, rad/s), desaturated to ``max_wheel_speed``.
+
+        NaN or infinite components raise ``ValueError`` and leave the motors untouched.
+        """
+        wheels = self._kinematics.to_wheel_speeds(speeds).desaturate(self._max_wheel_speed)
+        inverse_radius = self._inverse_radius
+        for motor, speed in zip(self._motors, wheels, strict=True):
+            motor.set_velocity(speed * inverse_radius)
+        vx, vy, omega = speeds
+        self._commanded = ChassisSpeeds(float(vx), float(vy), float(omega))
+
+    def stop(self) -> None:
+        """Command zero power to every motor."""
+        for motor in self._motors:
+            motor.stop()
+        self._commanded = ChassisSpeeds()
+
+    def _apply_powers(self, powers: tuple[float, ...]) -> None:
+        """Send normalised ``powers`` (one per motor) after scaling them together so that none
+        exceeds 1; record the chassis speeds they stand for."""
+        largest = max(abs(p) for p in powers)
+        if largest > 1.0:
+            powers = tuple(p / largest for p in powers)
+        for motor, power in zip(self._motors, powers, strict=True):
+            motor.set_power(power)
+        top = self._max_speed
+        self._commanded = self._kinematics.to_chassis_speeds(
+            self._wheel_type(*(p * top for p in powers))
+        )
+
+    # ------------------------------------------------------------------------------ readings
+
+    @property
+    def wheel_speeds(self) -> W:
+        """Measured tread speeds (m/s) from the motors' velocities."""
+        radius = self._wheel_radius
+        return self._wheel_type(*(motor.velocity * radius for motor in self._motors))
+
+    @property
+    def chassis_speeds(self) -> ChassisSpeeds:
+        """Measured robot-frame speeds (m/s, rad/s) through the forward kinematics."""
+        return self._kinematics.to_chassis_speeds(self.wheel_speeds)
+
+    @property
+    def commanded_speeds(self) -> ChassisSpeeds:
+        """The last robot-frame speeds asked for (zero after ``stop()``)."""
+        return self._commanded
+
+    def log_values(self) -> Mapping[str, float]:
+        """The commanded speeds: ``cmd_vx``, ``cmd_vy`` (m/s), ``cmd_omega`` (rad/s)."""
+        vx, vy, omega = self._commanded
+        return {"cmd_vx": vx, "cmd_vy": vy, "cmd_omega": omega}

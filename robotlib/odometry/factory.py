@@ -1,0 +1,41 @@
+"""``create_odometry``: the odometry subsystem a robot config describes."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from robotlib.errors import ConfigError
+from robotlib.geometry import Pose2d
+from robotlib.odometry.differential_odometry import DifferentialOdometry
+from robotlib.odometry.holonomic_odometry import HolonomicOdometry
+from robotlib.odometry.odometry_subsystem import OdometrySubsystem
+
+if TYPE_CHECKING:
+    from robotlib.config.robot import RobotConfig
+    from robotlib.hardware.hardware_map import HardwareMap
+
+_ORIGIN = Pose2d()
+
+
+def create_odometry(
+    robot_config: RobotConfig, hardware_map: HardwareMap, initial_pose: Pose2d = _ORIGIN
+) -> OdometrySubsystem | None:
+    """An ``OdometrySubsystem`` over the odometry ``robot_config.odometry`` describes
+    (``three_wheel`` -> ``HolonomicOdometry``, ``differential`` -> ``DifferentialOdometry``,
+    whose motor wheels use the drivebase's wheel radius), or None when the config has no
+    odometry section. Devices come from ``hardware_map``; a wrong one is a ``ConfigError``."""
+    config = robot_config.odometry
+    if config is None:
+        return None
+    kind = getattr(config, "type", None)
+    odometry: HolonomicOdometry | DifferentialOdometry
+    if kind == "three_wheel":
+        odometry = HolonomicOdometry.from_config(config, hardware_map, initial_pose)
+    elif kind == "differential":
+        radius = getattr(robot_config.drivebase, "wheel_radius", None)
+        odometry = DifferentialOdometry.from_config(config, hardware_map, radius, initial_pose)
+    else:
+        raise ConfigError(
+            f"odometry.type: unknown odometry {kind!r}; expected one of: three_wheel, differential"
+        )
+    return OdometrySubsystem(odometry)

@@ -1,0 +1,153 @@
+"""``HolonomicOdometry``: pose from three dead wheels (two parallel, one perpendicular)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+from robotlib.errors import ConfigError
+from robotlib.geometry import Pose2d, Twist2d
+from robotlib.hardware.devices import Encoder
+from robotlib.odometry._checks import check_pose, check_supplier
+from robotlib.validation import finite, positive
+
+if TYPE_CHECKING:
+    from robotlib.config.robot import OdometryConfig
+    from robotlib.hardware.hardware_map import HardwareMap
+
+DistanceSupplier = Callable[[], float]
+_ORIGIN = Pose2d()
+
+
+class HolonomicOdometry:
+    """Three-dead-wheel odometry (FTCLib's ``HolonomicOdometry``), in the project frame.
+
+    Wheels: ``left`` at y = +track_width/2 and ``right`` at y = -track_width/2, both rolling
+    along +x; ``perpendicular`` at x = ``perpendicular_offset`` (signed, m along +x from the
+    centre of rotation), rolling along +y. Each is a supplier of the wheel's rolled distance (m,
+    any fixed origin). Per update, with the deltas dL, dR, dP since the last one::
+
+        dtheta = (dR - dL) / track_width
+        dx     = (dL + dR) / 2
+        dy     = dP - perpendicular_offset * dtheta
+        pose   = pose.exp(Twist2d(dx, dy, dtheta))
+
+    which is exact when the motion between updates is a constant twist. ``reset_pose`` takes a
+    fresh snapshot of the readings, so the pose never jumps (FTCLib's zeroes them instead).
+    """
+
+    __slots__ = (
+        "_left",
+        "_right",
+        "_perpendicular",
+        "_track_width",
+        "_offset",
+        "_pose",
+        "_last_left",
+        "_last_right",
+        "_last_perpendicular",
+    )
+
+    def __init__(
+        self,
+        left: DistanceSupplier,
+        right: DistanceSupplier,
+        perpendicular: DistanceSupplier,
+        *,
+        track_width: float,
+        perpendicular_offset: float,
+        initial_pose: Pose2d = _ORIGIN,
+    ) -> None:
+        name = "HolonomicOdometry"
+        self._left = check_supplier(f"{name}: left", left)
+        self._right = check_supplier(f"{name}: right", right)
+        self._perpendicular = check_supplier(f"{name}: perpendicular", perpendicular)
+        self._track_width = positive(f"{name}: track_width", track_width)
+        self._offset = finite(f"{name}: perpendicular_offset", perpendicular_offset)
+        self._pose = check_pose(f"{name}: initial_pose", initial_pose)
+        self._last_left, self._last_right, self._last_perpendicular = self._read()
+
+    @classmethod
+    def from_config(
+        cls, config: OdometryConfig, hardware_map: HardwareMap, initial_pose: Pose2d = _ORIGIN
+    ) -> HolonomicOdometry:
+        """Odometry on the three ``Encoder``s a ``ThreeWheelOdometryConfig`` names, reading
+        ``Encoder.distance``."""
+        kind = getattr(config, "type", None)
+        if kind != "three_wheel":
+            raise ConfigError(
+                f"odometry.type: HolonomicOdometry needs a three_wheel odometry, got {kind!r}"
+            )
+        left = hardware_map.get(Encoder, config.left)
+        right = hardware_map.get(Encoder, config.right)
+        perpendicular = hardware_map.get(Encoder, config.perpendicular)  # type: ignore[union-attr]
+        return cls(
+            lambda: left.distance,
+            lambda: right.distance,
+            lambda: perpendicular.distance,
+            track_width=config.track_width,
+            perpendicular_offset=config.perpendicular_offset,  # type: ignore[union-attr]
+            initial_pose=initial_pose,
+        )
+
+    @property
+    def track_width(self) -> float:
+        """Distance between the two parallel wheels (m)."""
+        return self._track_width
+
+    @property
+    def perpendicular_offset(self) -> float:
+        """Position of the perpendicular wheel along +x from the centre of rotation (m)."""
+        return self._offset
+
+    @property
+    def pose(self) -> Pose2d:
+        """The estimated field pose after the last update."""
+        return self._pose
+
+    def _read(self) -> tuple[float, float, float]:
+        left, right, perpendicular = self._left(), self._right(), self._perpendicular()
+        _check_readings(left, right, perpendicular)
+        return left, right, perpendicular
+
+    def update(self) -> Pose2d:
+        """Read the wheels, move the pose by the motion since the last update, return it."""
+        return self.update_from_distances(self._left(), self._right(), self._perpendicular())
+
+    def update_from_distances(self, left: float, right: float, perpendicular: float) -> Pose2d:
+        """Update from absolute wheel readings (m, same origin as the suppliers'); for tests
+        and custom sources. A NaN or infinite reading raises ``ValueError`` naming the wheel and
+        leaves the pose unchanged."""
+        _check_readings(left, right, perpendicular)
+        d_left = left - self._last_left
+        d_right = right - self._last_right
+        dtheta = (d_right - d_left) / self._track_width
+        twist = Twist2d(
+            (d_left + d_right) / 2.0,
+            (perpendicular - self._last_perpendicular) - self._offset * dtheta,
+            dtheta,
+        )
+        self._pose = self._pose.exp(twist)
+        self._last_left, self._last_right, self._last_perpendicular = left, right, perpendicular
+        return self._pose
+
+    def reset_pose(self, pose: Pose2d = _ORIGIN) -> None:
+        """Declare the robot to be at ``pose`` now; the current readings become the reference,
+        so wheel travel before this call does not move the new pose."""
+        pose = check_pose("HolonomicOdometry.reset_pose: pose", pose)
+        readings = self._read()
+        self._pose = pose
+        self._last_left, self._last_right, self._last_perpendicular = readings
+
+    def __repr__(self) -> str:
+        return (
+            f"HolonomicOdometry(track_width={self._track_width!r}, "
+            f"perpendicular_offset={self._offset!r}, pose={self._pose!r})"
+        )
+
+
+def _check_readings(left: float, right: float, perpendicular: float) -> None:
+    if not (math.isfinite(left) and math.isfinite(right) and math.isfinite(perpendicular)):
+        for name, value in (("left", left), ("right", right), ("perpendicular", perpendicular)):
+            finite(f"HolonomicOdometry: {name} wheel distance", value)
