@@ -30,3 +30,26 @@ odometry:
   perpendicular: odo_perp
   track_width: 0.30
   perpendicular_offset: -0.10
+
+# The simulator (read by the sim backend only). Keys left out take the plant preset's defaults;
+# see sim/settings.py for every key.
+sim:
+  plant: physics              # ideal | realistic | physics
+  seed: 1
+  start: {x: 0.0, y: 0.0, heading: 0.0}
+  robot_length: 0.43          # m, footprint for the moment of inertia and the plots
+  robot_width: 0.43
+  physics:
+    mass: 12.0                # kg
+    wheel_inertia: 0.001      # kg m^2 per wheel, wheel plus reflected motor rotor
+    rolling_friction: 0.05    # fraction of the robot's weight
+    battery_voltage: 12.0     # V
+    current_limit: 9.2        # A per motor
+  sensors:
+    slip: 0.002               # dead wheels: 0.2 % Gaussian slip per increment
+    noise: 0.00001            # m of reading noise per dead wheel
+    track_width_error: 0.005  # the true dead-wheel track is 0.5 % wider than told
+    perpendicular_offset_error: 0.005
+    imu_drift: 0.0001         # rad/s
+    imu_noise: 0.001          # rad
+  disturbances: []

@@ -19,7 +19,7 @@ import math
 import sys
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
@@ -99,6 +99,7 @@ class Runner:
         config: RobotConfig,
         *,
         backend: str | None = None,
+        backend_options: Mapping[str, Any] | None = None,
         period: float | None = None,
         time_limit: float | None = OPMODE_DEFAULT,
         init_time: float = 0.0,
@@ -113,6 +114,7 @@ class Runner:
         self.opmode = opmode
         self.config = config
         self.backend_name = backend or config.backend
+        self.backend_options = dict(backend_options or {})
         self.period = period if period is not None else config.loop_period
         if not (math.isfinite(self.period) and self.period > 0):
             raise ValueError(f"loop period must be > 0 s, got {self.period!r}")
@@ -136,7 +138,7 @@ class Runner:
         self._clock, self._result, self._simulated = clock, result, simulated
         CommandScheduler.reset_instance()
         CommandScheduler.get_instance().set_clock(clock)
-        backend = factory(self.config, clock)
+        backend = factory(self.config, clock, **self.backend_options)
         self.backend = backend
         telemetry = Telemetry(clock, interval=self.telemetry_interval, stream=self.telemetry_stream)
         self.opmode.attach(

@@ -57,23 +57,27 @@ class Motor(Device):
         return -1.0 if self.inverted else 1.0
 
     def set_power(self, power: float) -> None:
-        """Command a duty cycle in [-1, 1]; values outside are clamped, NaN is refused."""
-        if not math.isfinite(power):
-            raise ValueError(f"motor {self.name!r}: power must be finite, got {power!r}")
-        power = max(-1.0, min(1.0, float(power)))
+        """Command a duty cycle in [-1, 1]; values outside are clamped, NaN and inf refused."""
+        power = float(power)
+        if not -1.0 <= power <= 1.0:
+            if not math.isfinite(power):
+                raise ValueError(f"motor {self.name!r}: power must be finite, got {power!r}")
+            power = 1.0 if power > 0.0 else -1.0
         self.mode = ControlMode.POWER
         self.command = power
-        self._apply_power(power * self._sign)
+        self._apply_power(-power if self.inverted else power)
 
     def set_velocity(self, velocity: float) -> None:
-        """Command a shaft velocity in rad/s, clamped to +-``max_velocity``; NaN is refused."""
-        if not math.isfinite(velocity):
-            raise ValueError(f"motor {self.name!r}: velocity must be finite, got {velocity!r}")
+        """Command a shaft velocity in rad/s, clamped to +-``max_velocity``; NaN and inf refused."""
+        velocity = float(velocity)
         limit = self.max_velocity
-        velocity = max(-limit, min(limit, float(velocity)))
+        if not -limit <= velocity <= limit:
+            if not math.isfinite(velocity):
+                raise ValueError(f"motor {self.name!r}: velocity must be finite, got {velocity!r}")
+            velocity = limit if velocity > 0.0 else -limit
         self.mode = ControlMode.VELOCITY
         self.command = velocity
-        self._apply_velocity(velocity * self._sign)
+        self._apply_velocity(-velocity if self.inverted else velocity)
 
     def stop(self) -> None:
         """Command zero power."""

@@ -1,0 +1,39 @@
+# A differential (tank) robot of FTC size: one motor per side, two parallel dead wheels for
+# distance and the IMU for heading. SI units: metres, radians, seconds. Frame: +x forward, +y left,
+# heading CCW positive.
+name: differential-example
+loop_period: 0.01
+backend: sim
+
+devices:
+  # Drive motors: max_velocity is the top wheel speed in rad/s (312 rpm = 32.7 rad/s).
+  left: {type: motor, max_velocity: 32.7}
+  right: {type: motor, max_velocity: 32.7, inverted: true}
+  # Dead wheels: 24 mm radius, 2000 ticks per revolution.
+  odo_left: {type: encoder, ticks_per_rev: 2000, wheel_radius: 0.024}
+  odo_right: {type: encoder, ticks_per_rev: 2000, wheel_radius: 0.024, inverted: true}
+  imu: {type: imu}
+
+drivebase:
+  type: differential
+  track_width: 0.36
+  wheel_radius: 0.048
+  motors: {left: left, right: right}
+
+odometry:
+  type: differential
+  left: odo_left
+  right: odo_right
+  track_width: 0.30           # m between the two dead wheels
+  imu: imu
+
+sim:
+  plant: realistic            # ideal | realistic | physics
+  seed: 7
+  start: {x: 0.0, y: 0.0, heading: 0.0}
+  sensors:
+    imu_drift: 0.0001         # rad/s
+    imu_noise: 0.001          # rad
+  physics:                    # used when plant is physics
+    mass: 10.0                # kg
+    rolling_friction: 0.03

@@ -1,0 +1,209 @@
+"""``SimBackend``: the ``sim`` hardware backend, a simulated robot behind a ``HardwareMap``.
+
+Each loop the runner calls ``read()`` (the plant is integrated up to ``clock.now()`` under the
+commands latched at the last ``write()``, scripted disturbances happen at their exact times, then
+every sensor takes a reading) and ``write()`` (the commands now set on the drive motors are latched
+into the plant, through its latency buffer). The hardware map holds a ``SimMotor`` per motor, a
+``SimEncoder`` per encoder and a ``SimImu`` per IMU of the robot config; settings come from the
+config's ``sim:`` section (``sim.settings``) or from a named preset (``from_preset``).
+
+Ground truth is the plant's pose; ``log_values()`` gives it as ``true_x``, ``true_y`` (m) and
+``true_heading`` (rad, wrapped), and ``trace`` keeps ``(t, x, y, heading)`` of every read.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+from robotlib.errors import ConfigError
+from robotlib.geometry import Pose2d
+from robotlib.hardware.backend import Backend
+from sim.disturbances import DeadWheelLift, Disturbance, DisturbanceSchedule, GripLoss
+from sim.encoder import SimEncoder
+from sim.imu import SimImu
+from sim.motor import SimMotor
+from sim.presets import build_plant
+from sim.settings import SimSettings, preset_settings, read_settings, wheel_index
+
+if TYPE_CHECKING:
+    from robotlib.clock import Clock
+    from robotlib.config import RobotConfig
+
+
+class SimBackend(Backend):
+    """The simulator as a backend; ``settings`` default to the config's ``sim:`` section."""
+
+    simulated = True
+
+    def __init__(
+        self, config: RobotConfig, clock: Clock, *, settings: SimSettings | None = None
+    ) -> None:
+        super().__init__(config, clock)
+        self.settings = settings = settings or read_settings(config)
+        start_time = clock.now()
+        self._start_time = start_time
+        self.plant = build_plant(settings, config, time=start_time)
+        self.trace: list[tuple[float, float, float, float]] = []
+        self._trace_enabled = settings.trace
+        roles = {name: role for role, name in config.drivebase.motors.items()}
+        wheels = self.plant.wheel_names
+        self._drive_motors: list[SimMotor] = [None] * len(wheels)  # type: ignore[list-item]
+        self._free_motors: list[SimMotor] = []
+        self.encoders: dict[str, SimEncoder] = {}
+        self.imus: dict[str, SimImu] = {}
+        for device in config.devices.values():
+            rng = random.Random(f"{settings.seed}:{device.name}")
+            if device.type == "motor":
+                role = roles.get(device.name)
+                if role is None:
+                    motor = SimMotor(device.name, device.max_velocity, device.inverted)
+                    motor.advance_to(start_time)
+                    self._free_motors.append(motor)
+                else:
+                    index = wheels.index(role)
+                    motor = SimMotor(
+                        device.name,
+                        device.max_velocity,
+                        device.inverted,
+                        plant=self.plant,
+                        wheel=index,
+                    )
+                    self._drive_motors[index] = motor
+                self.hardware_map.add(motor)
+            elif device.type == "encoder":
+                encoder_settings = settings.encoders[device.name]
+                encoder = SimEncoder(
+                    device.name,
+                    device.ticks_per_rev,
+                    device.wheel_radius,
+                    device.inverted,
+                    mount=encoder_settings.mount,
+                    slip=encoder_settings.slip,
+                    noise=encoder_settings.noise,
+                    rng=rng,
+                )
+                encoder.sample()
+                self.encoders[device.name] = encoder
+                self.hardware_map.add(encoder)
+            else:
+                imu_settings = settings.imus[device.name]
+                imu = SimImu(
+                    device.name,
+                    drift=imu_settings.drift,
+                    noise=imu_settings.noise,
+                    rate_noise=imu_settings.rate_noise,
+                    rng=rng,
+                )
+                self.imus[device.name] = imu
+                self.hardware_map.add(imu)
+        self._encoder_list = list(self.encoders.values())
+        self._imu_list = list(self.imus.values())
+        self._travel = self.plant.travel
+        self._schedule = DisturbanceSchedule()
+        for disturbance in settings.disturbances:
+            self.add_disturbance(disturbance)
+        self._sample_imus()
+        self._closed = False
+
+    @classmethod
+    def from_preset(
+        cls, config: RobotConfig, clock: Clock, preset: str, *, seed: int = 0, **overrides: Any
+    ) -> SimBackend:
+        """A backend running preset ``preset`` exactly (the config's top-level ``sim:`` section
+        is not read); ``overrides`` as in ``sim.settings.preset_settings``."""
+        return cls(config, clock, settings=preset_settings(preset, config, seed=seed, **overrides))
+
+    # -- the loop -------------------------------------------------------------------------------
+    def read(self) -> None:
+        """Integrate up to ``clock.now()``, applying due disturbances, then sample the sensors."""
+        now = self.clock.now()
+        schedule = self._schedule
+        while schedule.next_time <= now:
+            self._advance(max(schedule.next_time, self.plant.time))
+            schedule.apply_due(self.plant.time, self)
+        self._advance(now)
+        for encoder in self._encoder_list:
+            encoder.sample()
+        self._sample_imus()
+        if self._trace_enabled:
+            plant = self.plant
+            self.trace.append((now, plant.x, plant.y, plant.wrapped_heading))
+
+    def write(self) -> None:
+        """Latch the commands now set on the drive motors into the plant (through its latency)."""
+        self.plant.set_wheel_commands([motor.wheel_command for motor in self._drive_motors])
+
+    def close(self) -> None:
+        """Command zero power on every motor and stop the plant's wheels now; idempotent."""
+        for motor in self.hardware_map.devices(SimMotor):
+            motor.stop()
+        self.plant.clear_commands()
+        self._closed = True
+
+    def _advance(self, t: float) -> None:
+        plant = self.plant
+        if t > plant.time:
+            plant.advance_to(t)
+        travel = plant.travel
+        old = self._travel
+        dx, dy, dtheta = travel[0] - old[0], travel[1] - old[1], travel[2] - old[2]
+        self._travel = travel
+        if dx or dy or dtheta:
+            for encoder in self._encoder_list:
+                encoder.roll(dx, dy, dtheta)
+        for motor in self._free_motors:
+            motor.advance_to(t)
+
+    def _sample_imus(self) -> None:
+        plant = self.plant
+        elapsed = plant.time - self._start_time
+        for imu in self._imu_list:
+            imu.sample(plant.heading, plant.yaw_rate, elapsed)
+
+    # -- ground truth and placement -------------------------------------------------------------
+    def ground_truth(self) -> Pose2d:
+        """The robot's true field pose."""
+        return self.plant.pose
+
+    def log_values(self) -> Mapping[str, float]:
+        plant = self.plant
+        return {"true_x": plant.x, "true_y": plant.y, "true_heading": plant.wrapped_heading}
+
+    def set_pose(self, pose: Pose2d) -> None:
+        """Teleport the robot to ``pose`` keeping its velocity; dead wheels do not see it."""
+        self.plant.set_pose(pose)
+
+    def reset(self, pose: Pose2d | None = None) -> None:
+        """Place the robot at rest at ``pose`` (default the origin)."""
+        self.plant.reset(pose)
+
+    # -- disturbances ---------------------------------------------------------------------------
+    def add_disturbance(self, disturbance: Disturbance) -> None:
+        """Schedule a ``Shove``, ``GripLoss`` or ``DeadWheelLift`` (times on this backend's
+        clock); an unknown wheel or encoder is a ``ConfigError`` naming it."""
+        if isinstance(disturbance, GripLoss):
+            wheel_index(self.config, disturbance.wheel)
+        elif isinstance(disturbance, DeadWheelLift):
+            self._encoder(disturbance.encoder)
+        self._schedule.add(disturbance)
+
+    def _encoder(self, name: str) -> SimEncoder:
+        encoder = self.encoders.get(name)
+        if encoder is None:
+            known = ", ".join(self.encoders) or "(none)"
+            raise ConfigError(f"unknown dead-wheel encoder {name!r}; known: {known}")
+        return encoder
+
+    def shove(self, dx: float, dy: float, dheading: float) -> None:
+        """Teleport the true pose by (dx, dy) m, field frame, and dheading rad, now."""
+        self.plant.shove(dx, dy, dheading)
+
+    def set_wheel_grip(self, wheel: str, gripping: bool) -> None:
+        """Make drive wheel ``wheel`` (role or motor name) lose or regain grip, now."""
+        self.plant.set_grip(wheel_index(self.config, wheel), gripping)
+
+    def set_dead_wheel_lifted(self, encoder: str, lifted: bool) -> None:
+        """Lift dead wheel ``encoder`` off the floor (it stops measuring) or put it back, now."""
+        self._encoder(encoder).lifted = lifted

@@ -1,0 +1,152 @@
+"""Benchmarks of the simulator and the control loop: ``python -m sim.bench`` prints JSON.
+
+For each plant (``ideal``, ``realistic``, ``physics``) it runs a 30 s command-based opmode at a
+10 ms loop through the real runner: mecanum drivebase, three-wheel odometry, the scheduler, and
+a velocity command that keeps changing. It reports:
+
+- ``real_time_factor``: simulated seconds per wall second for the whole run (runner included);
+- ``loop_us_median`` / ``loop_us_p99``: the cost of one loop (sensor read, scheduler, odometry,
+  drive, actuator write), in microseconds;
+- ``odometry_drift_m`` / ``odometry_drift_rad``: how far the odometry's end pose is from the true
+  one, which shows what each plant's sensor errors do.
+
+Each plant runs ``--repeat`` times (default 3) and the median run is reported; the machine is
+shared and noisy, so compare figures from the same invocation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import statistics
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from robotlib.command import RunCommand
+from robotlib.config import RobotConfig, load_robot_config
+from robotlib.drivebase import create_drivebase
+from robotlib.geometry import ChassisSpeeds
+from robotlib.odometry import create_odometry
+from robotlib.opmode import CommandOpMode
+from robotlib.runner import Runner
+from sim.settings import PRESETS, preset_settings
+
+EXAMPLE_ROBOT = Path(__file__).resolve().parent.parent / "examples" / "mecanum.yaml"
+
+
+class WeavingDrive(CommandOpMode):
+    """Drives a smooth, ever-changing pattern: forward and sideways waves while turning."""
+
+    time_limit = 30.0
+
+    def initialize(self) -> None:
+        self.drive = create_drivebase(self.robot_config, self.hardware_map)
+        self.odometry = create_odometry(self.robot_config, self.hardware_map)
+        self.schedule(RunCommand(self.weave, self.drive))
+
+    def weave(self) -> None:
+        t = self.clock.now()
+        self.drive.drive(
+            ChassisSpeeds(
+                0.6 * math.sin(0.5 * t),
+                0.4 * math.sin(0.9 * t + 1.0),
+                1.2 * math.sin(0.3 * t),
+            )
+        )
+
+
+def _percentile(values: Sequence[float], fraction: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(fraction * len(ordered)))]
+
+
+def bench_plant(config: RobotConfig, plant: str, *, duration: float, period: float) -> dict:
+    """One run of ``WeavingDrive`` on ``plant``; figures as described in the module docstring."""
+    settings = preset_settings(plant, config, seed=1)
+    opmode = WeavingDrive()
+    result = Runner(
+        opmode,
+        config,
+        backend="sim",
+        backend_options={"settings": settings},
+        period=period,
+        time_limit=duration,
+        telemetry_stream=None,
+    ).run()
+    if not result.ok:
+        raise RuntimeError(f"benchmark run on {plant} failed: {result.summary()}")
+    true, estimate = result.final_true_pose, result.final_estimated_pose
+    assert true is not None and estimate is not None
+    loop_us = [t * 1e6 for t in result.loop_times]
+    return {
+        "sim_seconds": round(result.sim_time, 6),
+        "wall_seconds": round(result.wall_time, 4),
+        "loops": result.loops,
+        "real_time_factor": round(result.real_time_factor, 1),
+        "loop_us_median": round(statistics.median(loop_us), 2),
+        "loop_us_p99": round(_percentile(loop_us, 0.99), 2),
+        "odometry_drift_m": round(true.translation.distance(estimate.translation), 6),
+        "odometry_drift_rad": round(abs((true.rotation - estimate.rotation).radians), 6),
+    }
+
+
+def run_benchmarks(
+    robot: Path = EXAMPLE_ROBOT,
+    *,
+    plants: Sequence[str] = PRESETS,
+    duration: float = 30.0,
+    period: float = 0.01,
+    repeat: int = 3,
+) -> dict:
+    """Every plant's figures (median run of ``repeat``) and the headline figures."""
+    config = load_robot_config(robot)
+    runs = {}
+    for plant in plants:
+        samples = [
+            bench_plant(config, plant, duration=duration, period=period) for _ in range(repeat)
+        ]
+        samples.sort(key=lambda s: s["real_time_factor"])
+        runs[plant] = samples[len(samples) // 2]
+    headline_plant = "physics" if "physics" in runs else next(iter(runs))
+    return {
+        "benchmark": "sim",
+        "robot": robot.name,
+        "opmode": WeavingDrive.__name__,
+        "duration_s": duration,
+        "loop_period_s": period,
+        "repeat": repeat,
+        "python": platform.python_version(),
+        "real_time_factor": runs[headline_plant]["real_time_factor"],
+        "loop_us_median": runs[headline_plant]["loop_us_median"],
+        "headline_plant": headline_plant,
+        "plants": runs,
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m sim.bench", description=__doc__.splitlines()[0]
+    )
+    parser.add_argument("--robot", type=Path, default=EXAMPLE_ROBOT, help="robot config")
+    parser.add_argument("--plant", action="append", choices=PRESETS, help="plant(s) to run")
+    parser.add_argument("--duration", type=float, default=30.0, help="simulated seconds per run")
+    parser.add_argument("--period", type=float, default=0.01, help="loop period (s)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per plant (median reported)")
+    args = parser.parse_args(argv)
+    figures = run_benchmarks(
+        args.robot,
+        plants=args.plant or PRESETS,
+        duration=args.duration,
+        period=args.period,
+        repeat=max(1, args.repeat),
+    )
+    json.dump(figures, sys.stdout, indent=2)
+    sys.stdout.write("\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

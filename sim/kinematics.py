@@ -1,0 +1,86 @@
+"""Wheel-speed Jacobians of the simulated drivebases, as plain floats.
+
+Robot frame: +x forward, +y left, omega counter-clockwise. A wheel's *linear speed* (m/s, positive
+when it rolls the robot forward) is ``row . (vx, vy, omega)``; its angular speed is that over the
+wheel radius. Conventions (standard X-roller mecanum, seen from above), with ``k = wheelbase / 2 +
+track_width / 2``::
+
+    front_left  = vx - vy - k omega        left  = vx - omega T / 2
+    front_right = vx + vy + k omega        right = vx + omega T / 2
+    back_left   = vx + vy - k omega
+    back_right  = vx - vy + k omega
+
+A differential drive has no lateral freedom: its rows have a zero ``vy`` column and the plants hold
+``vy`` at zero.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from robotlib.config import DifferentialConfig, MecanumConfig, RobotConfig
+from robotlib.config.robot import DIFFERENTIAL_MOTORS, MECANUM_MOTORS
+
+Row = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class WheelJacobian:
+    """The rows mapping robot-frame speeds (vx, vy, omega) to each wheel's linear speed (m/s).
+
+    ``wheels`` names the wheels by drivebase role (``front_left`` ... or ``left``, ``right``), in
+    the order every plant uses for its wheel lists; ``holonomic`` is False for a differential drive.
+    """
+
+    wheels: tuple[str, ...]
+    rows: tuple[Row, ...]
+    holonomic: bool
+    _pinv_cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @classmethod
+    def mecanum(cls, track_width: float, wheelbase: float) -> WheelJacobian:
+        k = wheelbase / 2.0 + track_width / 2.0
+        rows = ((1.0, -1.0, -k), (1.0, 1.0, k), (1.0, 1.0, -k), (1.0, -1.0, k))
+        return cls(MECANUM_MOTORS, rows, True)
+
+    @classmethod
+    def differential(cls, track_width: float) -> WheelJacobian:
+        half = track_width / 2.0
+        return cls(DIFFERENTIAL_MOTORS, ((1.0, 0.0, -half), (1.0, 0.0, half)), False)
+
+    @classmethod
+    def for_config(cls, config: RobotConfig) -> WheelJacobian:
+        """The Jacobian of ``config``'s drivebase."""
+        drivebase = config.drivebase
+        if isinstance(drivebase, MecanumConfig):
+            return cls.mecanum(drivebase.track_width, drivebase.wheelbase)
+        if isinstance(drivebase, DifferentialConfig):
+            return cls.differential(drivebase.track_width)
+        raise TypeError(f"unsupported drivebase {drivebase!r}")
+
+    def wheel_speeds(self, vx: float, vy: float, omega: float) -> list[float]:
+        """Each wheel's linear speed (m/s) for robot-frame speeds (m/s, m/s, rad/s)."""
+        return [jx * vx + jy * vy + jw * omega for jx, jy, jw in self.rows]
+
+    def forward(self, gripping: tuple[bool, ...]) -> tuple[Row, ...]:
+        """The least-squares inverse over the gripping wheels: three rows (vx, vy, omega), each a
+        weight per wheel (zero for wheels that do not grip), so that ``speeds = rows . linear``.
+
+        With every wheel gripping this is the usual forward kinematics; with too few wheels left
+        it is the minimum-norm solution. Cached per mask.
+        """
+        cached = self._pinv_cache.get(gripping)
+        if cached is not None:
+            return cached
+        matrix = np.array(self.rows, dtype=float)
+        mask = np.array(gripping, dtype=float)[:, None]
+        columns = [0, 1, 2] if self.holonomic else [0, 2]
+        pinv = np.zeros((3, len(self.rows)))
+        if mask.any():
+            pinv[np.ix_(columns, range(len(self.rows)))] = np.linalg.pinv(matrix[:, columns] * mask)
+            pinv[:, ~mask[:, 0].astype(bool)] = 0.0
+        result = tuple(tuple(float(v) for v in row) for row in pinv)
+        self._pinv_cache[gripping] = result
+        return result

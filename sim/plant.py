@@ -1,0 +1,255 @@
+"""``Plant``: the interface every simulated chassis meets, and the state they all share.
+
+Frames and units: the true ``pose`` is in the field frame (m, m, rad; heading CCW from +x,
+wrapped to (-pi, pi]); ``velocity`` is robot-frame ``ChassisSpeeds`` (m/s, m/s, rad/s). Wheels are
+listed in the order of ``WheelJacobian.wheels``; a wheel's angle (rad) and angular velocity (rad/s)
+are positive when it rolls the robot forward.
+
+Commands: ``set_wheel_commands`` takes one ``WheelCommand`` per wheel, as the control loop writes
+them. They take effect after ``latency_loops`` further calls (the realistic plants' "one loop of
+latency") and hold until replaced. ``advance_to(t)`` integrates the chassis up to time ``t`` (s).
+
+``travel`` is the robot-frame odometer: the time integrals of (vx, vy, omega) since construction
+(m, m, rad). Simulated dead wheels read their rolled distance off it, so a teleport (``set_pose``,
+``shove``) moves the robot without rolling them.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections import deque
+from collections.abc import Sequence
+from typing import NamedTuple
+
+from robotlib.geometry import ChassisSpeeds, Pose2d, wrap_angle
+from robotlib.hardware.devices import ControlMode
+from sim.kinematics import WheelJacobian
+
+_SERIES = 1e-6
+
+
+class WheelCommand(NamedTuple):
+    """What one drive wheel is asked for: a duty cycle in [-1, 1] (``ControlMode.POWER``) or a
+    wheel speed in rad/s (``ControlMode.VELOCITY``), signed so that positive rolls forward."""
+
+    mode: ControlMode
+    value: float
+
+
+STOP = WheelCommand(ControlMode.POWER, 0.0)
+
+
+class Plant(ABC):
+    """A simulated drivebase: wheel commands in, true chassis motion out.
+
+    ``max_velocities`` (rad/s, one per wheel) is the wheel speed a full-power command reaches;
+    ``wheel_radius`` in m; ``latency_loops`` whole loops of command delay.
+    """
+
+    def __init__(
+        self,
+        jacobian: WheelJacobian,
+        wheel_radius: float,
+        max_velocities: Sequence[float],
+        *,
+        latency_loops: int = 0,
+        start: Pose2d | None = None,
+        time: float = 0.0,
+    ) -> None:
+        if len(max_velocities) != len(jacobian.wheels):
+            raise ValueError(
+                f"{len(jacobian.wheels)} wheels need {len(jacobian.wheels)} max velocities, "
+                f"got {len(max_velocities)}"
+            )
+        if latency_loops < 0:
+            raise ValueError(f"latency_loops must be >= 0, got {latency_loops}")
+        self.jacobian = jacobian
+        self.wheel_names = jacobian.wheels
+        self.wheel_radius = float(wheel_radius)
+        self.max_velocities = tuple(float(v) for v in max_velocities)
+        self.latency_loops = latency_loops
+        self.time = float(time)
+        n = len(self.wheel_names)
+        self._n = n
+        self._delay: deque[tuple[WheelCommand, ...]] = deque([(STOP,) * n] * latency_loops)
+        self.commands: tuple[WheelCommand, ...] = (STOP,) * n
+        self.gripping: list[bool] = [True] * n
+        self._wheel_angles: list[float] = [0.0] * n
+        self._wheel_velocities: list[float] = [0.0] * n
+        self._travel = [0.0, 0.0, 0.0]
+        self._x = self._y = self._theta = 0.0
+        self._vx = self._vy = self._omega = 0.0
+        self.set_pose(start or Pose2d())
+
+    # -- commands -------------------------------------------------------------------------------
+    def set_wheel_commands(self, commands: Sequence[WheelCommand]) -> None:
+        """Latch one command per wheel, written by the control loop; applies after the latency."""
+        if len(commands) != self._n:
+            raise ValueError(f"expected {self._n} wheel commands, got {len(commands)}")
+        commands = tuple(commands)
+        if self.latency_loops:
+            self._delay.append(commands)
+            commands = self._delay.popleft()
+        self.commands = commands
+        self._apply_commands(commands)
+
+    def clear_commands(self) -> None:
+        """Stop every wheel now, dropping commands still in the latency buffer."""
+        stop = (STOP,) * self._n
+        self._delay = deque([stop] * self.latency_loops)
+        self.commands = stop
+        self._apply_commands(stop)
+
+    # -- time -----------------------------------------------------------------------------------
+    def advance_to(self, t: float) -> None:
+        """Integrate the motion up to time ``t`` (s); an earlier ``t`` is an error."""
+        dt = t - self.time
+        if dt < -1e-12:
+            raise ValueError(f"plant cannot go back in time from {self.time} to {t}")
+        if dt > 0.0:
+            self._integrate(dt)
+        self.time = max(self.time, t)
+
+    def step(self, dt: float) -> None:
+        """Integrate ``dt`` seconds of motion."""
+        self.advance_to(self.time + dt)
+
+    # -- state ----------------------------------------------------------------------------------
+    @property
+    def pose(self) -> Pose2d:
+        """True field pose."""
+        return Pose2d(self._x, self._y, self._theta)
+
+    @property
+    def x(self) -> float:
+        """True field x (m)."""
+        return self._x
+
+    @property
+    def y(self) -> float:
+        """True field y (m)."""
+        return self._y
+
+    @property
+    def yaw_rate(self) -> float:
+        """True angular velocity (rad/s, CCW)."""
+        return self._omega
+
+    @property
+    def heading(self) -> float:
+        """True heading, unwrapped (rad, CCW); what a perfect gyro integrates."""
+        return self._theta
+
+    @property
+    def velocity(self) -> ChassisSpeeds:
+        """True robot-frame velocity."""
+        return ChassisSpeeds(self._vx, self._vy, self._omega)
+
+    @property
+    def wheel_angles(self) -> list[float]:
+        """Each drive wheel's angle (rad, positive rolling forward), in ``wheel_names`` order;
+        read-only."""
+        self._refresh_wheels()
+        return self._wheel_angles
+
+    @property
+    def wheel_velocities(self) -> list[float]:
+        """Each drive wheel's angular velocity (rad/s); read-only."""
+        self._refresh_wheels()
+        return self._wheel_velocities
+
+    def _refresh_wheels(self) -> None:  # noqa: B027 (a hook: plants that keep them current skip it)
+        """Bring ``_wheel_angles`` / ``_wheel_velocities`` up to date (for lazy subclasses)."""
+
+    @property
+    def travel(self) -> tuple[float, float, float]:
+        """Robot-frame odometer: integrals of vx, vy (m) and omega (rad) since construction."""
+        return self._travel[0], self._travel[1], self._travel[2]
+
+    def set_pose(self, pose: Pose2d) -> None:
+        """Teleport to ``pose`` keeping the robot-frame velocity; dead wheels do not roll."""
+        self._x, self._y = pose.x, pose.y
+        self._theta = pose.heading
+
+    def reset(self, pose: Pose2d | None = None) -> None:
+        """Place the robot at rest at ``pose`` (default the origin), wheels stopped."""
+        self.set_pose(pose or Pose2d())
+        self._vx = self._vy = self._omega = 0.0
+        self._wheel_velocities[:] = [0.0] * self._n
+        self._reset_dynamics()
+
+    def set_velocity(self, speeds: ChassisSpeeds) -> None:
+        """Set the true robot-frame velocity (a differential drive drops ``vy``); every wheel,
+        gripping or not, is set turning with it."""
+        vx, vy, omega = speeds
+        if not self.jacobian.holonomic:
+            vy = 0.0
+        self._vx, self._vy, self._omega = float(vx), float(vy), float(omega)
+        inv_r = 1.0 / self.wheel_radius
+        speeds_now = [s * inv_r for s in self.jacobian.wheel_speeds(vx, vy, omega)]
+        self._wheel_velocities[:] = speeds_now
+        self._velocity_changed()
+
+    def shove(self, dx: float = 0.0, dy: float = 0.0, dheading: float = 0.0) -> None:
+        """Offset the true pose by (dx, dy) m in the field frame and turn it by ``dheading`` rad
+        about the robot centre, instantly; velocity is kept and the dead wheels do not see it."""
+        self._x += dx
+        self._y += dy
+        self._theta += dheading
+
+    def set_grip(self, wheel: int, gripping: bool) -> None:
+        """Make wheel ``wheel`` (index) lose or regain its grip on the floor."""
+        if self.gripping[wheel] != gripping:
+            self.gripping[wheel] = gripping
+            self._grip_changed(wheel)
+
+    @property
+    def wrapped_heading(self) -> float:
+        """True heading wrapped to (-pi, pi]."""
+        return wrap_angle(self._theta)
+
+    # -- for subclasses -------------------------------------------------------------------------
+    def _move(self, dx: float, dy: float, dtheta: float) -> None:
+        """Advance the pose by a constant twist (robot frame, m, m, rad): the SE(2) exponential;
+        also runs the odometer."""
+        travel = self._travel
+        travel[0] += dx
+        travel[1] += dy
+        travel[2] += dtheta
+        if abs(dtheta) < _SERIES:
+            s = 1.0 - dtheta * dtheta / 6.0
+            c = dtheta / 2.0
+        else:
+            s = math.sin(dtheta) / dtheta
+            half = math.sin(dtheta / 2.0)
+            c = 2.0 * half * half / dtheta
+        bx = dx * s - dy * c
+        by = dx * c + dy * s
+        theta = self._theta
+        cos_t = math.cos(theta)
+        sin_t = math.sin(theta)
+        self._x += bx * cos_t - by * sin_t
+        self._y += bx * sin_t + by * cos_t
+        self._theta = theta + dtheta
+
+    @abstractmethod
+    def _integrate(self, dt: float) -> None:
+        """Advance the state by ``dt`` > 0 seconds under the current commands."""
+
+    @abstractmethod
+    def _apply_commands(self, commands: tuple[WheelCommand, ...]) -> None:
+        """Take ``commands`` into effect from now on."""
+
+    @abstractmethod
+    def _reset_dynamics(self) -> None:
+        """Clear internal dynamic state (controller integrators and the like) at a ``reset``;
+        subclasses set that state up in their own constructor."""
+
+    @abstractmethod
+    def _velocity_changed(self) -> None:
+        """React to ``set_velocity`` (``wheel_velocities`` already hold the new wheel speeds)."""
+
+    @abstractmethod
+    def _grip_changed(self, wheel: int) -> None:
+        """React to wheel ``wheel`` losing or regaining grip (``self.gripping``)."""

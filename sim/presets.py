@@ -1,0 +1,123 @@
+"""The named plants ``ideal``, ``realistic`` and ``physics``, built from a robot config.
+
+- ``ideal``: wheels follow commands instantly, no latency; exact dead wheels.
+- ``realistic`` (courses.md): first-order wheel response, 80 ms time constant; one loop of latency
+  between a command being written and acting; dead wheels with Gaussian slip of 0.2 % of each
+  increment and the true track width and perpendicular offset 0.5 % larger than the odometry is
+  told (ticks and radius as the config says).
+- ``physics``: the force-level model (``PhysicsPlant``) with the realistic latency and sensors.
+
+From Python, without YAML::
+
+    plant = make_plant("realistic", robot_config)                  # just the chassis
+    backend = SimBackend.from_preset(robot_config, clock, "realistic", seed=3)   # with sensors
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from robotlib.config import MecanumConfig, RobotConfig
+from sim.kinematic_plant import KinematicPlant
+from sim.kinematics import WheelJacobian
+from sim.motor_model import REFERENCE_TORQUE_SPEED, DcMotor, VelocityGains
+from sim.physics_plant import GRAVITY, PhysicsParameters, PhysicsPlant
+from sim.plant import Plant
+from sim.settings import PRESETS, SimSettings, preset_settings
+
+__all__ = ["PRESETS", "build_plant", "make_plant"]
+
+
+def drive_max_velocities(config: RobotConfig) -> list[float]:
+    """Each drive wheel's ``max_velocity`` (rad/s), in plant order."""
+    jacobian = WheelJacobian.for_config(config)
+    motors = config.drivebase.motors
+    return [config.devices[motors[role]].max_velocity for role in jacobian.wheels]
+
+
+def build_plant(settings: SimSettings, config: RobotConfig, *, time: float = 0.0) -> Plant:
+    """The plant ``settings`` describe, for ``config``'s drivebase, starting at ``time`` s."""
+    jacobian = WheelJacobian.for_config(config)
+    radius = config.drivebase.wheel_radius
+    max_velocities = drive_max_velocities(config)
+    if settings.plant != "physics":
+        return KinematicPlant(
+            jacobian,
+            radius,
+            max_velocities,
+            time_constant=settings.time_constant,
+            substep=settings.substep,
+            latency_loops=settings.latency_loops,
+            start=settings.start,
+            time=time,
+        )
+    physics = settings.physics
+    drivebase = config.drivebase
+    if isinstance(drivebase, MecanumConfig):
+        lever_arm = math.hypot(drivebase.wheelbase / 2.0, drivebase.track_width / 2.0)
+    else:
+        lever_arm = drivebase.track_width / 2.0
+    inertia = physics.moment_of_inertia or (
+        physics.mass * (settings.robot_length**2 + settings.robot_width**2) / 12.0
+    )
+    m = physics.motor
+    # Rolling friction shared by the wheels when driving straight: the load on each motor.
+    load = physics.rolling_friction * physics.mass * GRAVITY * radius / len(max_velocities)
+    motors = []
+    for top_speed in max_velocities:
+        if m.free_speed is None:
+            motor = DcMotor.matching(
+                top_speed,
+                load,
+                physics.battery_voltage,
+                stall_torque=m.stall_torque,
+                stall_current=m.stall_current,
+                free_current=m.free_current,
+                nominal_voltage=m.nominal_voltage,
+            )
+        else:
+            stall_torque = m.stall_torque or REFERENCE_TORQUE_SPEED / top_speed
+            motor = DcMotor(
+                m.free_speed, stall_torque, m.stall_current, m.free_current, m.nominal_voltage
+            )
+        motors.append(motor)
+    gains = []
+    for motor in motors:
+        default = VelocityGains.default_for(motor)
+        gains.append(
+            VelocityGains(
+                kp=default.kp if physics.kp is None else physics.kp,
+                ki=default.ki if physics.ki is None else physics.ki,
+                kf=default.kf if physics.kf is None else physics.kf,
+            )
+        )
+    parameters = PhysicsParameters(
+        mass=physics.mass,
+        moment_of_inertia=inertia,
+        wheel_inertia=physics.wheel_inertia,
+        rolling_friction=physics.rolling_friction,
+        battery_voltage=physics.battery_voltage,
+        current_limit=physics.current_limit or m.stall_current,
+    )
+    return PhysicsPlant(
+        jacobian,
+        radius,
+        max_velocities,
+        parameters,
+        motors,
+        gains,
+        lever_arm=lever_arm,
+        substep=settings.substep,
+        exact_steps=physics.exact_steps,
+        latency_loops=settings.latency_loops,
+        start=settings.start,
+        time=time,
+    )
+
+
+def make_plant(preset: str, config: RobotConfig, *, seed: int = 0, **overrides: Any) -> Plant:
+    """The chassis of preset ``preset`` for ``config`` (its ``sim:`` section is not read);
+    ``overrides`` as in ``sim.settings.preset_settings``. ``seed`` is accepted for symmetry with
+    the backend: plants themselves are deterministic."""
+    return build_plant(preset_settings(preset, config, seed=seed, **overrides), config)

@@ -1,0 +1,409 @@
+"""The simulator's settings: typed values read from the ``sim:`` YAML section over preset defaults.
+
+Layout (every key optional; defaults marked "preset" come from ``plant``, see ``sim.presets``)::
+
+    sim:
+      plant: physics            # ideal | realistic | physics (default ideal)
+      seed: 0                   # seeds every sensor's noise
+      start: {x: 0.0, y: 0.0, heading: 0.0}   # m, m, rad: the true start pose
+      substep: 0.002            # s, longest integration step (preset)
+      latency_loops: 1          # loops between a command being written and acting (preset)
+      time_constant: 0.08       # s, wheel response of the ideal/realistic plants (preset)
+      robot_length: 0.45        # m, footprint (default inertia, plots)
+      robot_width: 0.45
+      trace: true               # keep (t, x, y, heading) of every read in SimBackend.trace
+      physics:                  # used by plant: physics
+        mass: 12.0              # kg
+        moment_of_inertia: ...  # kg m^2, default mass * (length^2 + width^2) / 12
+        wheel_inertia: 0.001    # kg m^2 per wheel, wheel plus reflected rotor
+        rolling_friction: 0.05  # fraction of the robot's weight
+        battery_voltage: 12.0   # V
+        current_limit: 9.2      # A per motor, default the stall current
+        motor: {free_speed: ..., stall_torque: ..., stall_current: 9.2, free_current: 0.25,
+                nominal_voltage: 12.0}   # at the wheel; free_speed defaults so that the loaded
+                                         # top speed is the motor's max_velocity
+        velocity_loop: {kp: ..., ki: ..., kf: ...}   # V/(rad/s), V/rad, V/(rad/s)
+        exact_steps: true       # exact per-loop steps while the velocity loops stay linear
+      sensors:                  # all preset
+        slip: 0.002             # dead wheels: multiplicative noise per increment
+        noise: 0.0              # dead wheels: m per reading
+        track_width_error: 0.005           # true / told - 1
+        perpendicular_offset_error: 0.005  # true / told - 1
+        imu_drift: 0.0          # rad/s
+        imu_noise: 0.0          # rad per reading
+        imu_rate_noise: 0.0     # rad/s per reading
+      disturbances:
+        - {time: 1.0, type: shove, dx: 0.0, dy: 0.3, dheading: 0.0}
+        - {time: 2.0, type: grip_loss, wheel: front_left, duration: 0.5}
+        - {time: 3.0, type: lift, encoder: odo_perp, duration: 0.2}
+
+Per device, a ``sim:`` sub-mapping: encoders ``{x, y, direction, slip, noise}`` (a mount
+overrides the odometry-derived one; an encoder the odometry does not name needs ``x`` and ``y``),
+IMUs ``{drift, noise, rate_noise}``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
+
+from robotlib.config import (
+    DifferentialOdometryConfig,
+    RobotConfig,
+    Section,
+    ThreeWheelOdometryConfig,
+)
+from robotlib.errors import ConfigError
+from robotlib.geometry import Pose2d
+from sim.disturbances import DISTURBANCE_TYPES, DeadWheelLift, Disturbance, GripLoss, Shove
+from sim.encoder import DeadWheelMount
+from sim.kinematics import WheelJacobian
+
+PRESETS = ("ideal", "realistic", "physics")
+
+
+@dataclass(frozen=True)
+class SensorSettings:
+    """Sensor error levels (see the module docstring for units)."""
+
+    slip: float = 0.0
+    noise: float = 0.0
+    track_width_error: float = 0.0
+    perpendicular_offset_error: float = 0.0
+    imu_drift: float = 0.0
+    imu_noise: float = 0.0
+    imu_rate_noise: float = 0.0
+
+
+@dataclass(frozen=True)
+class MotorSettings:
+    """DC motor constants at the wheel; None means "derive the default" (``sim.motor_model``)."""
+
+    free_speed: float | None = None
+    stall_torque: float | None = None
+    stall_current: float = 9.2
+    free_current: float = 0.25
+    nominal_voltage: float = 12.0
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """Mass, friction and electrics of the physics plant; None means derived (module docstring)."""
+
+    mass: float = 12.0
+    moment_of_inertia: float | None = None
+    wheel_inertia: float = 0.001
+    rolling_friction: float = 0.05
+    battery_voltage: float = 12.0
+    current_limit: float | None = None
+    motor: MotorSettings = field(default_factory=MotorSettings)
+    kp: float | None = None
+    ki: float | None = None
+    kf: float | None = None
+    exact_steps: bool = True
+
+
+@dataclass(frozen=True)
+class EncoderSettings:
+    """One dead wheel: where it is and how it errs."""
+
+    mount: DeadWheelMount
+    slip: float
+    noise: float
+
+
+@dataclass(frozen=True)
+class ImuSettings:
+    """One IMU's drift (rad/s) and noise (rad, rad/s)."""
+
+    drift: float
+    noise: float
+    rate_noise: float
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Everything the sim backend needs, resolved: plant preset and parameters, sensors per
+    device, disturbances."""
+
+    plant: str
+    seed: int
+    start: Pose2d
+    substep: float
+    latency_loops: int
+    time_constant: float
+    robot_length: float
+    robot_width: float
+    trace: bool
+    physics: PhysicsSettings
+    sensors: SensorSettings
+    encoders: Mapping[str, EncoderSettings]
+    imus: Mapping[str, ImuSettings]
+    disturbances: tuple[Disturbance, ...] = ()
+
+
+#: Preset defaults for the keys that depend on ``plant``.
+PRESET_DEFAULTS: dict[str, dict[str, Any]] = {
+    "ideal": {
+        "substep": 0.05,
+        "latency_loops": 0,
+        "time_constant": 0.0,
+        "sensors": SensorSettings(),
+    },
+    "realistic": {
+        "substep": 0.01,
+        "latency_loops": 1,
+        "time_constant": 0.08,
+        "sensors": SensorSettings(
+            slip=0.002, track_width_error=0.005, perpendicular_offset_error=0.005
+        ),
+    },
+    "physics": {
+        "substep": 0.002,
+        "latency_loops": 1,
+        "time_constant": 0.0,
+        "sensors": SensorSettings(
+            slip=0.002, track_width_error=0.005, perpendicular_offset_error=0.005
+        ),
+    },
+}
+
+
+def check_preset(preset: str) -> str:
+    if preset not in PRESETS:
+        raise ConfigError(f"unknown sim plant {preset!r}; expected one of: {', '.join(PRESETS)}")
+    return preset
+
+
+def preset_settings(
+    preset: str,
+    config: RobotConfig,
+    *,
+    seed: int = 0,
+    start: Pose2d | None = None,
+    **overrides: Any,
+) -> SimSettings:
+    """Settings of a named preset for ``config``, ignoring its top-level ``sim:`` section (so a
+    benchmark gets exactly the preset). Device ``sim:`` mounts still apply. ``overrides`` replace
+    any ``SimSettings`` field, or a ``SensorSettings`` / ``PhysicsSettings`` field by its name."""
+    defaults = PRESET_DEFAULTS[check_preset(preset)]
+    sensor_names = {f.name for f in fields(SensorSettings)}
+    physics_names = {f.name for f in fields(PhysicsSettings)}
+    sensors: SensorSettings = defaults["sensors"]
+    sensors = replace(sensors, **{k: v for k, v in overrides.items() if k in sensor_names})
+    physics = replace(
+        PhysicsSettings(), **{k: v for k, v in overrides.items() if k in physics_names}
+    )
+    rest = {k: v for k, v in overrides.items() if k not in sensor_names | physics_names}
+    settings = SimSettings(
+        plant=preset,
+        seed=seed,
+        start=start or Pose2d(),
+        substep=defaults["substep"],
+        latency_loops=defaults["latency_loops"],
+        time_constant=defaults["time_constant"],
+        robot_length=0.45,
+        robot_width=0.45,
+        trace=True,
+        physics=physics,
+        sensors=sensors,
+        encoders={},
+        imus={},
+    )
+    settings = replace(settings, **rest)
+    return replace(
+        settings,
+        encoders=_read_encoders(config, settings.sensors),
+        imus=_read_imus(config, settings.sensors),
+    )
+
+
+def read_settings(
+    config: RobotConfig, *, plant: str | None = None, seed: int | None = None
+) -> SimSettings:
+    """Settings from ``config``'s ``sim:`` section; ``plant`` / ``seed`` override the file's."""
+    section = config.backend_section("sim")
+    preset = section.str("plant", "ideal", choices=PRESETS)
+    if plant is not None:
+        preset = check_preset(plant)
+    defaults = PRESET_DEFAULTS[preset]
+    file_seed = section.int("seed", 0)
+    start_section = section.section("start", required=False)
+    start = Pose2d(
+        start_section.float("x", 0.0),
+        start_section.float("y", 0.0),
+        start_section.float("heading", 0.0),
+    )
+    start_section.check_keys()
+    length = section.float("robot_length", 0.45, positive=True)
+    width = section.float("robot_width", 0.45, positive=True)
+    sensors = _read_sensors(section.section("sensors", required=False), defaults["sensors"])
+    settings = SimSettings(
+        plant=preset,
+        seed=file_seed if seed is None else seed,
+        start=start,
+        substep=section.float("substep", defaults["substep"], positive=True, max=0.1),
+        latency_loops=section.int("latency_loops", defaults["latency_loops"], min=0, max=100),
+        time_constant=section.float("time_constant", defaults["time_constant"], min=0.0, max=10.0),
+        robot_length=length,
+        robot_width=width,
+        trace=section.bool("trace", True),
+        physics=_read_physics(section.section("physics", required=False)),
+        sensors=sensors,
+        encoders=_read_encoders(config, sensors),
+        imus=_read_imus(config, sensors),
+        disturbances=tuple(
+            read_disturbance(d, config) for d in section.sections("disturbances", required=False)
+        ),
+    )
+    section.check_keys()
+    return settings
+
+
+def _read_sensors(section: Section, defaults: SensorSettings) -> SensorSettings:
+    values = {}
+    for name in ("slip", "noise", "imu_noise", "imu_rate_noise"):
+        values[name] = section.float(name, getattr(defaults, name), min=0.0)
+    for name in ("track_width_error", "perpendicular_offset_error"):
+        values[name] = section.float(name, getattr(defaults, name), min=-0.5, max=0.5)
+    values["imu_drift"] = section.float("imu_drift", defaults.imu_drift)
+    section.check_keys()
+    return SensorSettings(**values)
+
+
+def _optional(section: Section, key: str, **limits: Any) -> float | None:
+    return section.float(key, None, **limits) if key in section else section.raw(key, None)
+
+
+def _read_physics(section: Section) -> PhysicsSettings:
+    base = PhysicsSettings()
+    motor_section = section.section("motor", required=False)
+    motor = MotorSettings(
+        free_speed=_optional(motor_section, "free_speed", positive=True),
+        stall_torque=_optional(motor_section, "stall_torque", positive=True),
+        stall_current=motor_section.float("stall_current", base.motor.stall_current, positive=True),
+        free_current=motor_section.float("free_current", base.motor.free_current, min=0.0),
+        nominal_voltage=motor_section.float(
+            "nominal_voltage", base.motor.nominal_voltage, positive=True
+        ),
+    )
+    if motor.free_current >= motor.stall_current:
+        raise motor_section.error("free_current", "must be below stall_current")
+    motor_section.check_keys()
+    loop = section.section("velocity_loop", required=False)
+    gains = {key: _optional(loop, key, min=0.0) for key in ("kp", "ki", "kf")}
+    loop.check_keys()
+    physics = PhysicsSettings(
+        mass=section.float("mass", base.mass, positive=True),
+        moment_of_inertia=_optional(section, "moment_of_inertia", positive=True),
+        wheel_inertia=section.float("wheel_inertia", base.wheel_inertia, positive=True),
+        rolling_friction=section.float("rolling_friction", base.rolling_friction, min=0, max=1),
+        battery_voltage=section.float("battery_voltage", base.battery_voltage, positive=True),
+        current_limit=_optional(section, "current_limit", positive=True),
+        motor=motor,
+        exact_steps=section.bool("exact_steps", base.exact_steps),
+        **gains,
+    )
+    section.check_keys()
+    return physics
+
+
+def odometry_mounts(config: RobotConfig, sensors: SensorSettings) -> dict[str, DeadWheelMount]:
+    """True dead-wheel mounts from the odometry config, with the mounting errors applied: the true
+    track width is ``told * (1 + track_width_error)``, likewise the perpendicular offset."""
+    odometry = config.odometry
+    mounts: dict[str, DeadWheelMount] = {}
+    if odometry is None:
+        return mounts
+    half = odometry.track_width * (1.0 + sensors.track_width_error) / 2.0
+    if isinstance(odometry, ThreeWheelOdometryConfig | DifferentialOdometryConfig):
+        mounts[odometry.left] = DeadWheelMount(0.0, half, 0.0)
+        mounts[odometry.right] = DeadWheelMount(0.0, -half, 0.0)
+    if isinstance(odometry, ThreeWheelOdometryConfig):
+        offset = odometry.perpendicular_offset * (1.0 + sensors.perpendicular_offset_error)
+        mounts[odometry.perpendicular] = DeadWheelMount(offset, 0.0, math.pi / 2.0)
+    return mounts
+
+
+def _read_encoders(config: RobotConfig, sensors: SensorSettings) -> dict[str, EncoderSettings]:
+    mounts = odometry_mounts(config, sensors)
+    result = {}
+    for device in config.devices_of_type("encoder"):
+        section = device.section.section("sim", required=False)
+        default = mounts.get(device.name)
+        if default is None and not ("x" in section and "y" in section):
+            raise device.section.error(
+                None,
+                f"encoder {device.name!r} is not an odometry wheel, so the simulator does not "
+                f"know where it is; give its mount as sim: {{x: ..., y: ..., direction: ...}}",
+            )
+        default = default or DeadWheelMount(0.0, 0.0, 0.0)
+        mount = DeadWheelMount(
+            section.float("x", default.x),
+            section.float("y", default.y),
+            section.float("direction", default.direction),
+        )
+        result[device.name] = EncoderSettings(
+            mount=mount,
+            slip=section.float("slip", sensors.slip, min=0.0),
+            noise=section.float("noise", sensors.noise, min=0.0),
+        )
+        section.check_keys()
+    return result
+
+
+def _read_imus(config: RobotConfig, sensors: SensorSettings) -> dict[str, ImuSettings]:
+    result = {}
+    for device in config.devices_of_type("imu"):
+        section = device.section.section("sim", required=False)
+        result[device.name] = ImuSettings(
+            drift=section.float("drift", sensors.imu_drift),
+            noise=section.float("noise", sensors.imu_noise, min=0.0),
+            rate_noise=section.float("rate_noise", sensors.imu_rate_noise, min=0.0),
+        )
+        section.check_keys()
+    for device in config.devices_of_type("motor"):
+        device.section.section("sim", required=False).check_keys()
+    return result
+
+
+def wheel_index(config: RobotConfig, wheel: str) -> int:
+    """Index of drive wheel ``wheel`` (a drivebase role or its motor's device name) in plant
+    order; a ``ConfigError`` listing the choices otherwise."""
+    roles = WheelJacobian.for_config(config).wheels
+    motors = config.drivebase.motors
+    for index, role in enumerate(roles):
+        if wheel in (role, motors[role]):
+            return index
+    choices = ", ".join(f"{role} ({motors[role]})" for role in roles)
+    raise ConfigError(f"unknown drive wheel {wheel!r}; the wheels are: {choices}")
+
+
+def read_disturbance(section: Section, config: RobotConfig) -> Disturbance:
+    """One entry of ``sim.disturbances``."""
+    kind = section.str("type", choices=tuple(DISTURBANCE_TYPES))
+    time = section.float("time", min=0.0)
+    disturbance: Disturbance
+    if kind == "shove":
+        disturbance = Shove(
+            time, section.float("dx", 0.0), section.float("dy", 0.0), section.float("dheading", 0.0)
+        )
+    elif kind == "grip_loss":
+        wheel = section.str("wheel")
+        try:
+            wheel_index(config, wheel)
+        except ConfigError as error:
+            raise section.error("wheel", str(error)) from None
+        disturbance = GripLoss(time, wheel, section.float("duration", positive=True))
+    else:
+        encoder = section.str("encoder")
+        encoders = [d.name for d in config.devices_of_type("encoder")]
+        if encoder not in encoders:
+            raise section.error(
+                "encoder", f"unknown encoder {encoder!r}; known: {', '.join(encoders) or '(none)'}"
+            )
+        disturbance = DeadWheelLift(time, encoder, section.float("duration", positive=True))
+    section.check_keys()
+    return disturbance

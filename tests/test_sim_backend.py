@@ -1,0 +1,143 @@
+"""The sim backend end to end: built from the example configs, driven through the HardwareMap."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from robotlib.clock import SimClock
+from robotlib.config import load_robot_config
+from robotlib.geometry import Pose2d
+from robotlib.hardware import Encoder, Imu, Motor, create_backend
+from sim.backend import SimBackend
+from sim.encoder import SimEncoder
+from sim.imu import SimImu
+from sim.motor import SimMotor
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def run(backend, clock, seconds, speeds, period=0.01):
+    for _ in range(round(seconds / period)):
+        backend.read()
+        for name, speed in speeds.items():
+            backend.hardware_map.get(Motor, name).set_velocity(speed)
+        backend.write()
+        clock.advance(period)
+    backend.read()
+
+
+@pytest.mark.parametrize("preset", [None, "ideal", "realistic", "physics"])
+def test_mecanum_example_drives_forward(preset):
+    config = load_robot_config(EXAMPLES / "mecanum.yaml")
+    clock = SimClock()
+    backend = (
+        SimBackend(config, clock)
+        if preset is None
+        else SimBackend.from_preset(config, clock, preset)
+    )
+    assert backend.simulated
+    assert isinstance(backend.hardware_map.get(Motor, "fl"), SimMotor)
+    assert isinstance(backend.hardware_map.get(Encoder, "odo_perp"), SimEncoder)
+    assert isinstance(backend.hardware_map.get(Imu, "imu"), SimImu)
+    run(backend, clock, 2.0, {name: 20.0 for name in ("fl", "fr", "bl", "br")})
+    pose = backend.ground_truth()
+    assert pose.x == pytest.approx(20.0 * 0.048 * 2.0, rel=0.1)
+    assert abs(pose.y) < 0.01 and abs(pose.heading) < 0.01
+    left = backend.hardware_map.get(Encoder, "odo_left").distance
+    assert left == pytest.approx(pose.x, rel=0.01)
+    assert set(backend.log_values()) == {"true_x", "true_y", "true_heading"}
+    assert backend.log_values()["true_x"] == pose.x
+    assert len(backend.trace) == 201 and backend.trace[-1][1] == pose.x
+
+
+def test_differential_example_turns_on_the_spot_and_drives_an_arc():
+    config = load_robot_config(EXAMPLES / "differential.yaml")
+    clock = SimClock()
+    backend = SimBackend(config, clock)
+    assert backend.settings.plant == "realistic"
+    run(backend, clock, 1.0, {"left": -10.0, "right": 10.0})
+    pose = backend.ground_truth()
+    expected_omega = 2 * 10.0 * 0.048 / 0.36
+    assert pose.heading == pytest.approx(expected_omega * 1.0, rel=0.15)
+    assert pose.translation.norm() < 1e-9
+    imu = backend.hardware_map.get(Imu, "imu")
+    assert imu.heading == pytest.approx(pose.heading, abs=0.01)
+    # the inverted right dead wheel reads forward travel as positive
+    run(backend, clock, 1.0, {"left": 15.0, "right": 15.0})
+    right = backend.hardware_map.get(Encoder, "odo_right")
+    assert right.distance > 0.4
+
+
+def test_registry_finds_the_sim_backend():
+    config = load_robot_config(EXAMPLES / "mecanum.yaml")
+    backend = create_backend("sim", config, SimClock())
+    assert isinstance(backend, SimBackend)
+
+
+def test_close_stops_the_motors_now_and_is_idempotent():
+    config = load_robot_config(EXAMPLES / "mecanum.yaml")
+    clock = SimClock()
+    backend = SimBackend.from_preset(config, clock, "realistic")
+    run(backend, clock, 0.5, {name: 20.0 for name in ("fl", "fr", "bl", "br")})
+    backend.close()
+    backend.close()
+    assert all(m.command == 0.0 for m in backend.hardware_map.devices(Motor))
+    clock.advance(1.0)
+    backend.read()
+    assert backend.plant.velocity.vx == pytest.approx(0.0, abs=1e-4)
+
+
+def test_start_pose_reset_and_set_pose():
+    config = load_robot_config(EXAMPLES / "mecanum.yaml")
+    clock = SimClock()
+    start = Pose2d(1.0, -0.5, math.pi / 2)
+    backend = SimBackend.from_preset(config, clock, "ideal", start=start)
+    assert backend.ground_truth() == start
+    run(backend, clock, 1.0, {name: 10.0 for name in ("fl", "fr", "bl", "br")})
+    pose = backend.ground_truth()  # forward is +y on the field
+    assert pose.x == pytest.approx(1.0) and pose.y == pytest.approx(-0.5 + 0.48)
+    ticks = backend.hardware_map.get(Encoder, "odo_left").ticks
+    backend.set_pose(Pose2d(0.0, 0.0, 0.0))
+    backend.read()
+    assert backend.ground_truth() == Pose2d()
+    assert backend.hardware_map.get(Encoder, "odo_left").ticks == ticks
+    backend.reset(Pose2d(2.0, 2.0, 0.0))
+    assert backend.plant.velocity == (0.0, 0.0, 0.0)
+
+
+def test_read_uses_the_commands_latched_at_the_last_write():
+    config = load_robot_config(EXAMPLES / "mecanum.yaml")
+    clock = SimClock()
+    backend = SimBackend.from_preset(config, clock, "ideal")
+    fl = backend.hardware_map.get(Motor, "fl")
+    fl.set_velocity(20.0)  # set but never written
+    clock.advance(0.5)
+    backend.read()
+    assert backend.ground_truth() == Pose2d()
+    backend.write()
+    clock.advance(0.5)
+    backend.read()
+    assert backend.ground_truth() != Pose2d()
+
+
+def test_free_motor_spins_unloaded():
+    text = (
+        (EXAMPLES / "mecanum.yaml")
+        .read_text()
+        .replace(
+            "  imu: {type: imu}", "  imu: {type: imu}\n  intake: {type: motor, max_velocity: 50.0}"
+        )
+    )
+    from robotlib.config import robot_config_from_string
+
+    clock = SimClock()
+    backend = SimBackend.from_preset(robot_config_from_string(text), clock, "ideal")
+    intake = backend.hardware_map.get(Motor, "intake")
+    intake.set_power(0.5)
+    clock.advance(2.0)
+    backend.read()
+    assert intake.position == pytest.approx(50.0)
+    assert backend.ground_truth() == Pose2d()

@@ -1,0 +1,129 @@
+"""Bad ``sim:`` settings are ConfigErrors naming the file, line and key path."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from robotlib.clock import SimClock
+from robotlib.config import load_robot_config, robot_config_from_string
+from robotlib.errors import ConfigError
+from robotlib.geometry import Pose2d
+from sim.backend import SimBackend
+from sim.settings import read_settings
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+MECANUM = (EXAMPLES / "mecanum.yaml").read_text()
+
+
+def line_of(text: str, fragment: str) -> int:
+    return next(i for i, line in enumerate(text.splitlines(), 1) if fragment in line)
+
+
+def settings_error(text: str) -> str:
+    config = robot_config_from_string(text, "mecanum.yaml")
+    with pytest.raises(ConfigError) as error:
+        SimBackend(config, SimClock())
+    return str(error.value)
+
+
+def test_bad_value_names_file_line_and_key_path():
+    text = MECANUM.replace("mass: 12.0 ", "mass: -3   ")
+    message = settings_error(text)
+    assert message.startswith(f"mecanum.yaml:{line_of(text, 'mass: -3')}: sim.physics.mass:")
+    assert "must be > 0, got -3" in message
+
+
+@pytest.mark.parametrize(
+    ("replace", "by", "key_path"),
+    [
+        ("  seed: 1", "  sede: 1", "sim.sede"),
+        ("    slip: 0.002 ", "    slipp: 0.002", "sim.sensors.slipp"),
+        ("    current_limit: 9.2", "    current_limmit: 9.2", "sim.physics.current_limmit"),
+        ("heading: 0.0}", "heding: 0.0}", "sim.start.heding"),
+    ],
+)
+def test_typos_are_reported_with_their_line(replace, by, key_path):
+    text = MECANUM.replace(replace, by)
+    message = settings_error(text)
+    assert re.match(
+        rf"mecanum\.yaml:{line_of(text, by.strip())}: {re.escape(key_path)}: unknown key", message
+    ), message
+
+
+def test_unknown_plant_lists_the_presets():
+    message = settings_error(MECANUM.replace("plant: physics", "plant: magic"))
+    assert "sim.plant" in message and "ideal, realistic, physics" in message
+
+
+def test_bad_disturbance_names_its_index_and_the_choices():
+    text = MECANUM.replace(
+        "  disturbances: []",
+        "  disturbances:\n"
+        "    - {time: 1.0, type: shove, dy: 0.3}\n"
+        "    - {time: 2.0, type: grip_loss, wheel: front_middle, duration: 0.5}\n",
+    )
+    message = settings_error(text)
+    assert message.startswith(
+        f"mecanum.yaml:{line_of(text, 'front_middle')}: sim.disturbances[1].wheel"
+    )
+    assert "front_left (fl)" in message
+    text = MECANUM.replace("  disturbances: []", "  disturbances:\n    - {time: 1.0, type: push}\n")
+    assert "sim.disturbances[0].type" in settings_error(text)
+    text = MECANUM.replace(
+        "  disturbances: []", "  disturbances:\n    - {time: 1.0, type: shove, dz: 1}\n"
+    )
+    assert "sim.disturbances[0].dz: unknown key" in settings_error(text)
+
+
+def test_encoder_without_a_mount_is_named():
+    text = MECANUM.replace(
+        "  imu: {type: imu}",
+        "  imu: {type: imu}\n  odo_extra: {type: encoder, ticks_per_rev: 8192, wheel_radius: 0.03}",
+    )
+    message = settings_error(text)
+    assert "devices.odo_extra" in message and "'odo_extra'" in message
+    mounted = text.replace("wheel_radius: 0.03}", "wheel_radius: 0.03, sim: {x: 0.1, y: 0.05}}")
+    backend = SimBackend(robot_config_from_string(mounted), SimClock())
+    assert backend.encoders["odo_extra"].mount == (0.1, 0.05, 0.0)
+
+
+def test_device_sim_mounts_override_the_odometry_and_typos_are_caught():
+    text = MECANUM.replace(
+        "  odo_perp: {type: encoder, ticks_per_rev: 2000, wheel_radius: 0.024}",
+        "  odo_perp: {type: encoder, ticks_per_rev: 2000, wheel_radius: 0.024,\n"
+        "             sim: {x: -0.12, direction: 1.5707963}}",
+    )
+    settings = read_settings(robot_config_from_string(text))
+    assert settings.encoders["odo_perp"].mount == (-0.12, 0.0, 1.5707963)
+    message = settings_error(text.replace("direction: 1.5707963", "directon: 1.5"))
+    assert "devices.odo_perp.sim.directon: unknown key" in message
+    message = settings_error(
+        MECANUM.replace(
+            "  fl: {type: motor, max_velocity: 32.7}",
+            "  fl: {type: motor, max_velocity: 32.7, sim: {x: 1}}",
+        )
+    )
+    assert "devices.fl.sim.x: unknown key" in message
+
+
+def test_settings_from_the_example_file():
+    settings = read_settings(load_robot_config(EXAMPLES / "mecanum.yaml"))
+    assert settings.plant == "physics" and settings.seed == 1
+    assert settings.physics.mass == 12.0
+    assert settings.sensors.slip == 0.002 and settings.sensors.imu_drift == 0.0001
+    assert settings.latency_loops == 1 and settings.substep == 0.002  # physics preset defaults
+    assert settings.start == Pose2d()
+
+
+def test_mounting_errors_make_the_true_dead_wheels_wider_than_told():
+    settings = read_settings(load_robot_config(EXAMPLES / "mecanum.yaml"), plant="realistic")
+    assert settings.time_constant == 0.08
+    assert settings.encoders["odo_left"].mount.y == pytest.approx(0.15 * 1.005)
+    assert settings.encoders["odo_right"].mount.y == pytest.approx(-0.15 * 1.005)
+    assert settings.encoders["odo_perp"].mount.x == pytest.approx(-0.10 * 1.005)
+    lines = [line for line in MECANUM.splitlines() if "_error:" not in line]
+    ideal = read_settings(robot_config_from_string("\n".join(lines)), plant="ideal")
+    assert ideal.encoders["odo_left"].mount.y == 0.15
