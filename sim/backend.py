@@ -13,12 +13,16 @@ Ground truth is the plant's pose; ``log_values()`` gives it as ``true_x``, ``tru
 
 from __future__ import annotations
 
+import importlib.util
+import math
 import random
-from collections.abc import Mapping
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from robotlib.errors import ConfigError
-from robotlib.geometry import Pose2d
+from robotlib.geometry import Pose2d, Translation2d
 from robotlib.hardware.backend import Backend
 from sim.disturbances import DeadWheelLift, Disturbance, DisturbanceSchedule, GripLoss
 from sim.encoder import SimEncoder
@@ -30,6 +34,7 @@ from sim.settings import SimSettings, preset_settings, read_settings, wheel_inde
 if TYPE_CHECKING:
     from robotlib.clock import Clock
     from robotlib.config import RobotConfig
+    from robotlib.runlog import RunLog
 
 
 class SimBackend(Backend):
@@ -178,6 +183,33 @@ class SimBackend(Backend):
     def reset(self, pose: Pose2d | None = None) -> None:
         """Place the robot at rest at ``pose`` (default the origin)."""
         self.plant.reset(pose)
+
+    def plot(self, log: RunLog, path: Sequence[Translation2d], out: Path) -> Path | None:
+        """Draw the planned ``path``, the true trajectory and the odometry's estimate (columns
+        ``true_*`` and ``est_*`` of the run log) to ``out``; None when matplotlib is missing."""
+        if importlib.util.find_spec("matplotlib") is None:
+            sys.stderr.write(
+                "plot skipped: matplotlib is not installed (pip install robotlib[plot])\n"
+            )
+            return None
+        from sim.plot import plot_run
+
+        def poses(prefix: str) -> list[tuple[float, float, float]]:
+            if not log.has_columns(f"{prefix}_x", f"{prefix}_y", f"{prefix}_heading"):
+                return []
+            columns = (log.column(f"{prefix}_{axis}") for axis in ("x", "y", "heading"))
+            return [row for row in zip(*columns, strict=True) if not math.isnan(row[0])]
+
+        settings = self.settings
+        return plot_run(
+            [(p.x, p.y) for p in path] or None,
+            poses("true"),
+            poses("est"),
+            out,
+            robot_length=settings.robot_length,
+            robot_width=settings.robot_width,
+            title=f"{self.config.name} on the {settings.plant} plant",
+        )
 
     # -- disturbances ---------------------------------------------------------------------------
     def add_disturbance(self, disturbance: Disturbance) -> None:

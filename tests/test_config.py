@@ -84,3 +84,9 @@ def test_invalid_yaml_and_missing_file_are_config_errors(tmp_path):
 def test_top_level_must_be_a_mapping():
     with pytest.raises(ConfigError, match="top level must be a mapping"):
         robot_config_from_string("- 1\n- 2\n", "list.yaml")
+
+
+def test_exponent_numbers_are_numbers_not_strings():
+    # PyYAML alone reads 1e8 as the string '1e8'; a robot config takes it as a number.
+    config = robot_config_from_string(MECANUM.replace("ticks_per_rev: 2000", "ticks_per_rev: 1e8"))
+    assert config.devices["odo_left"].ticks_per_rev == 1e8

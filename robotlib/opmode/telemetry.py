@@ -66,7 +66,7 @@ class Telemetry:
         self.lines = list(self._lines)
         self.clear()
         now = self.clock.now()
-        if self._last_print is not None and now - self._last_print < self.interval:
+        if self._last_print is not None and now - self._last_print < self.interval - 1e-9:
             return False
         self._last_print = now
         if self.stream is not None and (self.data or self.lines):
