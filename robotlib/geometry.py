@@ -166,7 +166,7 @@ class Translation2d:
     def rotate_by(self, rotation: Rotation2d) -> Translation2d:
         """This vector rotated counter-clockwise by ``rotation``."""
         c, s = rotation.cos, rotation.sin
-        return Translation2d(self._x * c - self._y * s, self._x * s + self._y * c)
+        return _translation(self._x * c - self._y * s, self._x * s + self._y * c)
 
     def dot(self, other: Translation2d) -> float:
         return self._x * other._x + self._y * other._y
@@ -182,13 +182,13 @@ class Translation2d:
         )
 
     def __add__(self, other: Translation2d) -> Translation2d:
-        return Translation2d(self._x + other._x, self._y + other._y)
+        return _translation(self._x + other._x, self._y + other._y)
 
     def __sub__(self, other: Translation2d) -> Translation2d:
-        return Translation2d(self._x - other._x, self._y - other._y)
+        return _translation(self._x - other._x, self._y - other._y)
 
     def __neg__(self) -> Translation2d:
-        return Translation2d(-self._x, -self._y)
+        return _translation(-self._x, -self._y)
 
     def __mul__(self, scalar: float) -> Translation2d:
         return Translation2d(self._x * scalar, self._y * scalar)
@@ -216,6 +216,14 @@ class Translation2d:
 
     def __repr__(self) -> str:
         return f"Translation2d(x={self._x!r}, y={self._y!r})"
+
+
+def _translation(x: float, y: float) -> Translation2d:
+    """A ``Translation2d`` from components already known to be finite floats (hot paths)."""
+    translation = object.__new__(Translation2d)
+    translation._x = x
+    translation._y = y
+    return translation
 
 
 class Twist2d(NamedTuple):
@@ -383,6 +391,7 @@ class Pose2d:
     def exp(self, twist: Twist2d) -> Pose2d:
         """The pose reached by moving along ``twist`` (in this pose's frame) at constant speed."""
         dx, dy, dtheta = twist
+        _check_finite("Pose2d.exp: twist", dx, dy, dtheta)
         sin_theta = math.sin(dtheta)
         cos_theta = math.cos(dtheta)
         if abs(dtheta) < _SERIES_THRESHOLD:
@@ -394,10 +403,14 @@ class Pose2d:
             # (1 - cos) / theta, in the half-angle form that does not cancel for small theta
             sin_half = math.sin(dtheta / 2.0)
             c = 2.0 * sin_half * sin_half / dtheta
-        step = Translation2d(dx * s - dy * c, dx * c + dy * s)
-        turn = Rotation2d._from_parts(wrap_angle(dtheta), cos_theta, sin_theta)
+        lx, ly = dx * s - dy * c, dx * c + dy * s
+        rotation, origin = self._rotation, self._translation
+        c0, s0 = rotation._cos, rotation._sin
+        cos = c0 * cos_theta - s0 * sin_theta
+        sin = c0 * sin_theta + s0 * cos_theta
         return Pose2d.from_parts(
-            self._translation + step.rotate_by(self._rotation), self._rotation.rotate_by(turn)
+            _translation(origin._x + lx * c0 - ly * s0, origin._y + lx * s0 + ly * c0),
+            Rotation2d._from_parts(math.atan2(sin, cos), cos, sin),
         )
 
     def log(self, end: Pose2d) -> Twist2d:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -22,12 +22,12 @@ class RunLog:
         self.rows: list[dict[str, Any]] = []
         self._columns: dict[str, None] = {}
 
-    def record(self, row: Mapping[str, Any]) -> None:
-        """Append one sample (column -> value)."""
-        for key in row:
-            if key not in self._columns:
-                self._columns[key] = None
-        self.rows.append(dict(row))
+    def record(self, row: dict[str, Any]) -> None:
+        """Append one sample (column -> value); the log keeps ``row`` itself, not a copy."""
+        columns = self._columns
+        if len(row) > len(columns) or not row.keys() <= columns.keys():
+            columns.update(dict.fromkeys(row))
+        self.rows.append(row)
 
     @property
     def columns(self) -> list[str]:

@@ -215,15 +215,18 @@ class Runner:
             time.sleep(deadline - now)
 
     def _record(self, phase: str) -> None:
-        backend = self.backend
-        assert backend is not None
-        row: dict[str, Any] = {"time": self._clock.now(), "phase": phase}
-        row["loop_us"] = self._result.loop_times[-1] * 1e6
-        row.update(backend.log_values())
+        row: dict[str, Any] = {
+            "time": self._clock.now(),
+            "phase": phase,
+            "loop_us": self._result.loop_times[-1] * 1e6,
+        }
+        row.update(self.backend.log_values())  # type: ignore[union-attr]
         for subsystem in CommandScheduler.get_instance().get_subsystems():
             row.update(subsystem.log_values())
-        for caption, value in self.opmode.telemetry.data.items():
-            row[f"telemetry.{caption}"] = value
+        data = self.opmode.telemetry.data
+        if data:
+            for caption, value in data.items():
+                row["telemetry." + caption] = value
         self._result.log.record(row)
 
     def _show_progress(self) -> None:

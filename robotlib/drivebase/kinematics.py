@@ -17,9 +17,11 @@ from robotlib.validation import positive
 
 def _check_speeds(speeds: ChassisSpeeds) -> tuple[float, float, float]:
     vx, vy, omega = speeds
-    for name, value in (("vx", vx), ("vy", vy), ("omega", omega)):
-        if not math.isfinite(value):
-            raise ValueError(f"chassis speeds: {name} must be finite, got {value!r}")
+    isfinite = math.isfinite
+    if not (isfinite(vx) and isfinite(vy) and isfinite(omega)):
+        for name, value in (("vx", vx), ("vy", vy), ("omega", omega)):
+            if not isfinite(value):
+                raise ValueError(f"chassis speeds: {name} must be finite, got {value!r}")
     return vx, vy, omega
 
 
@@ -32,7 +34,7 @@ def _check_wheels(kind: str, wheels: tuple[float, ...], names: tuple[str, ...]) 
 def _desaturation_scale(kind: str, wheels: tuple[float, ...], max_speed: float) -> float:
     """The factor (<= 1) that brings the largest wheel magnitude down to ``max_speed``."""
     positive(f"{kind}.desaturate: max_speed", max_speed)
-    largest = max(abs(w) for w in wheels)
+    largest = max(map(abs, wheels))
     if not math.isfinite(largest):
         raise ValueError(f"{kind}.desaturate: wheel speeds must be finite, got {wheels!r}")
     return max_speed / largest if largest > max_speed else 1.0
