@@ -17,6 +17,16 @@ def _fresh_command_scheduler():
 
 
 @pytest.fixture
+def scheduler() -> CommandScheduler:
+    return CommandScheduler.get_instance()
+
+
+@pytest.fixture
+def log() -> list[str]:
+    return []
+
+
+@pytest.fixture
 def sim_clock() -> SimClock:
     """A ``SimClock`` at t = 0 s, installed as the scheduler's clock."""
     clock = SimClock()

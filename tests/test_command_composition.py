@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from command_probes import Part
 
 from robotlib.command import (
     CommandError,
@@ -21,11 +22,6 @@ from robotlib.command import (
     WaitCommand,
 )
 from robotlib.errors import RobotlibError
-
-
-class Part(Subsystem):
-    def __init__(self, name: str) -> None:
-        self.set_name(name)
 
 
 def named(name: str, *requirements: Subsystem) -> RunCommand:

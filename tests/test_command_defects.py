@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from command_probes import Part
 
 from robotlib.command import (
     Command,
@@ -16,11 +17,6 @@ from robotlib.command import (
 )
 
 
-class Part(Subsystem):
-    def __init__(self, name: str) -> None:
-        self.set_name(name)
-
-
 class Logged(Command):
     def __init__(self, name: str, log: list[str], *requirements: Subsystem) -> None:
         self.set_name(name)
@@ -32,16 +28,6 @@ class Logged(Command):
 
     def end(self, interrupted: bool) -> None:
         self.log.append(f"{self.get_name()}.end({interrupted})")
-
-
-@pytest.fixture
-def scheduler() -> CommandScheduler:
-    return CommandScheduler.get_instance()
-
-
-@pytest.fixture
-def log() -> list[str]:
-    return []
 
 
 # 1. initialize() ran before the command was registered as scheduled ---------------------------
