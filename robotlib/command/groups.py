@@ -233,7 +233,7 @@ class ParallelRaceGroup(_CommandGroup):
         self._running = False
 
 
-class ParallelDeadlineGroup(_CommandGroup):
+class ParallelDeadlineGroup(ParallelCommandGroup):
     """Runs ``deadline`` and the other members at the same time; finishes when ``deadline``
     finishes, interrupting (``end(True)``) the members still running.
 
@@ -242,59 +242,22 @@ class ParallelDeadlineGroup(_CommandGroup):
     """
 
     def __init__(self, deadline: Command, *commands: Command) -> None:
-        super().__init__()
         if not isinstance(deadline, Command):
             raise CommandError(
                 f"ParallelDeadlineGroup: expected a Command deadline, got {deadline!r}"
             )
-        self._commands: dict[Command, bool] = {}
         self._deadline = deadline
-        self._finished = False
-        self.add_commands(deadline, *commands)
-
-    def _members(self) -> list[Command]:
-        return list(self._commands)
+        super().__init__(deadline, *commands)
 
     @property
     def deadline(self) -> Command:
         """The member whose finish ends the group."""
         return self._deadline
 
-    def add_commands(self, *commands: Command) -> None:
-        """Add (non-deadline) members (not while the group is running)."""
-        self._compose(commands, parallel=True)
-        for command in commands:
-            self._commands[command] = False
-
-    def initialize(self) -> None:
-        """Initialize every member."""
-        self._running = True
-        self._finished = False
-        for command in self._commands:
-            self._commands[command] = True
-            command.initialize()
-
-    def execute(self) -> None:
-        """Execute each running member; end those that finish; note the deadline's finish."""
-        commands = self._commands
-        for command, running in commands.items():
-            if not running:
-                continue
-            command.execute()
-            if command.is_finished():
-                command.end(False)
-                commands[command] = False
-                if command is self._deadline:
-                    self._finished = True
-
     def is_finished(self) -> bool:
         """True once the deadline has finished."""
-        return self._finished
+        return self._running and not self._commands[self._deadline]
 
     def end(self, interrupted: bool) -> None:
-        """Interrupt the members still running."""
-        for command, running in self._commands.items():
-            if running:
-                command.end(True)
-            self._commands[command] = False
-        self._running = False
+        """Interrupt the members still running, whether or not the group was interrupted."""
+        super().end(True)
