@@ -150,6 +150,7 @@ class Runner:
         if self.setup is not None:
             self.setup(backend)
         self._wall_start = time.perf_counter()
+        self._deadline = clock.now()
         self._last_progress = self._wall_start
         phase = "init"
         try:
@@ -207,12 +208,15 @@ class Runner:
                 if lag > 0:
                     time.sleep(lag)
             return
-        deadline = (result.loops) * self.period
+        # Hardware: start each loop on the period's grid; a loop that starts late (the last one
+        # ran too long) is an overrun, and the grid restarts from now rather than bursting.
+        self._deadline += self.period
         now = clock.now()
-        if now > deadline + self.period:
+        if now < self._deadline:
+            time.sleep(self._deadline - now)
+        else:
             result.overruns += 1
-        elif now < deadline:
-            time.sleep(deadline - now)
+            self._deadline = now
 
     def _record(self, phase: str) -> None:
         row: dict[str, Any] = {

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 from fake_backend import FakeBackend, fake_config
 
@@ -127,3 +129,31 @@ def test_run_log_has_time_backend_values_and_telemetry(tmp_path):
 def test_realtime_flag_paces_a_simulated_run():
     result = run(Drives(), realtime=True, time_limit=0.2)
     assert result.wall_time >= 0.18
+
+
+class WallClockBackend(FakeBackend):
+    """Like the fake backend, but 'hardware': the runner uses the monotonic clock."""
+
+    simulated = False
+
+
+def test_on_the_wall_clock_the_period_is_kept_and_overruns_counted():
+    register_backend("fake-hw", WallClockBackend)
+
+    class SlowEveryFifthLoop(OpMode):
+        time_limit = 0.3
+
+        def loop(self):
+            if self.loops % 5 == 4:
+                time.sleep(0.025)  # two and a half periods: the next deadline is missed
+            self.loops += 1
+
+    opmode = SlowEveryFifthLoop()
+    opmode.loops = 0
+    result = run(opmode, backend="fake-hw")
+    assert result.reason == TIME_LIMIT
+    assert result.sim_time == pytest.approx(0.3, abs=0.06)  # paced to wall time
+    assert result.overruns >= 2
+    # the loops that were not slow started on their 10 ms grid
+    starts = [t for kind, t in FakeBackend.events if kind == "read"]
+    assert min(b - a for a, b in zip(starts, starts[1:], strict=False)) > 0.005

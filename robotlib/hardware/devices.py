@@ -125,10 +125,20 @@ class Encoder(Device):
             raise ValueError(f"encoder {name!r}: ticks_per_rev must be > 0, got {ticks_per_rev!r}")
         if not (math.isfinite(wheel_radius) and wheel_radius > 0):
             raise ValueError(f"encoder {name!r}: wheel_radius must be > 0 m, got {wheel_radius!r}")
-        self.ticks_per_rev = float(ticks_per_rev)
-        self.wheel_radius = float(wheel_radius)
+        self._ticks_per_rev = float(ticks_per_rev)
+        self._wheel_radius = float(wheel_radius)
+        self._distance_per_tick = 2.0 * math.pi * self._wheel_radius / self._ticks_per_rev
         self.inverted = inverted
         self._offset = 0
+
+    @property
+    def ticks_per_rev(self) -> float:
+        return self._ticks_per_rev
+
+    @property
+    def wheel_radius(self) -> float:
+        """Radius of the wheel the encoder turns with (m)."""
+        return self._wheel_radius
 
     @property
     def ticks(self) -> int:
@@ -139,12 +149,13 @@ class Encoder(Device):
     @property
     def distance_per_tick(self) -> float:
         """Metres of wheel travel per tick."""
-        return 2.0 * math.pi * self.wheel_radius / self.ticks_per_rev
+        return self._distance_per_tick
 
     @property
     def distance(self) -> float:
         """Metres the wheel has rolled since the last ``reset()``."""
-        return self.ticks * self.distance_per_tick
+        raw = self._raw_ticks() - self._offset
+        return (-raw if self.inverted else raw) * self._distance_per_tick
 
     def reset(self) -> None:
         """Make the current reading zero."""
