@@ -12,7 +12,7 @@ import math
 from robotlib.command import RunCommand, SequentialCommandGroup
 from robotlib.drivebase import create_drivebase
 from robotlib.geometry import ChassisSpeeds, Translation2d
-from robotlib.odometry import OdometrySubsystem, create_odometry
+from robotlib.odometry import create_odometry
 from robotlib.opmode import CommandOpMode
 
 SIDE = 1.0  # m
@@ -25,7 +25,7 @@ class DriveSquare(CommandOpMode):
 
     def initialize(self) -> None:
         self.drive = create_drivebase(self.robot_config, self.hardware_map)
-        self.odometry = OdometrySubsystem(create_odometry(self.robot_config, self.hardware_map))
+        self.odometry = create_odometry(self.robot_config, self.hardware_map)
         legs = []
         for _ in range(4):
             legs.append(self.drive_for(ChassisSpeeds(vx=SPEED), SIDE / SPEED))

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -25,6 +26,25 @@ from robotlib.runner import OPMODE_DEFAULT, Runner
 USAGE_ERROR = 2
 
 
+def _seconds(text: str) -> float:
+    """An argparse type: a finite number of seconds >= 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"expected a finite time >= 0 s, got {text!r}")
+    return value
+
+
+def _period(text: str) -> float:
+    """An argparse type: a loop period in seconds, > 0."""
+    value = _seconds(text)
+    if value <= 0.0:
+        raise argparse.ArgumentTypeError(f"the loop period must be > 0 s, got {text!r}")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="robotlib", description="Run robotlib opmodes on the simulator or on hardware."
@@ -37,19 +57,29 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--backend", help="backend to run on (default: the config's, usually sim)")
     run.add_argument(
         "--time-limit",
-        type=float,
+        type=_seconds,
         metavar="S",
         help="seconds to run after start (default: the opmode's time_limit, 30 s)",
     )
-    run.add_argument("--init-time", type=float, default=0.0, metavar="S",
-                     help="seconds of init loops before start (default 0)")
-    run.add_argument("--period", type=float, metavar="S", help="loop period (default: config's)")
+    run.add_argument(
+        "--init-time",
+        type=_seconds,
+        default=0.0,
+        metavar="S",
+        help="seconds of init loops before start (default 0)",
+    )
+    run.add_argument("--period", type=_period, metavar="S", help="loop period (default: config's)")
     run.add_argument("--realtime", action="store_true", help="pace a simulated run to the clock")
     run.add_argument("--out", type=Path, metavar="DIR", help="run folder (default: runs/NAME-TIME)")
     run.add_argument("--no-plot", action="store_true", help="do not draw the PNG plot")
     run.add_argument("--quiet", action="store_true", help="do not print telemetry")
-    run.add_argument("--telemetry-interval", type=float, default=1.0, metavar="S",
-                     help="print telemetry at most this often, in clock seconds (default 1)")
+    run.add_argument(
+        "--telemetry-interval",
+        type=_seconds,
+        default=1.0,
+        metavar="S",
+        help="print telemetry at most this often, in clock seconds (default 1)",
+    )
 
     listing = commands.add_parser("list", help="list the opmodes in a file")
     listing.add_argument("file", metavar="FILE.py")
@@ -121,9 +151,11 @@ def _run(args: argparse.Namespace) -> int:
             f"error {true.translation.distance(estimate.translation) * 1000:.1f} mm / "
             f"{abs((true.rotation - estimate.rotation).radians) * 1000:.1f} mrad"
         )
-    print(f"simulated {result.sim_time:.2f} s in {result.wall_time:.2f} s wall"
-          if runner.backend is not None and runner.backend.simulated
-          else f"ran {result.sim_time:.2f} s")
+    print(
+        f"simulated {result.sim_time:.2f} s in {result.wall_time:.2f} s wall"
+        if runner.backend is not None and runner.backend.simulated
+        else f"ran {result.sim_time:.2f} s"
+    )
     if result.log_path is not None:
         print(f"log:  {result.log_path}")
     if result.plot_path is not None:

@@ -11,6 +11,8 @@ import math
 import time
 from typing import Protocol, runtime_checkable
 
+from robotlib.errors import InputError
+
 
 @runtime_checkable
 class Clock(Protocol):
@@ -44,14 +46,14 @@ class SimClock:
     def advance(self, seconds: float) -> float:
         """Move time forward by ``seconds`` (>= 0) and return the new time."""
         if not math.isfinite(seconds) or seconds < 0.0:
-            raise ValueError(f"SimClock.advance: seconds must be finite and >= 0, got {seconds!r}")
+            raise InputError(f"SimClock.advance: seconds must be finite and >= 0, got {seconds!r}")
         self._now += seconds
         return self._now
 
     def set(self, seconds: float) -> None:
         """Jump to an absolute time, which may not be earlier than now."""
         if not math.isfinite(seconds) or seconds < self._now:
-            raise ValueError(f"SimClock.set: cannot go from {self._now} back to {seconds!r}")
+            raise InputError(f"SimClock.set: cannot go from {self._now} back to {seconds!r}")
         self._now = float(seconds)
 
     def __repr__(self) -> str:

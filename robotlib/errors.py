@@ -7,6 +7,12 @@ class RobotlibError(Exception):
     """Base class of every error robotlib raises on purpose."""
 
 
+class InputError(RobotlibError, ValueError, TypeError):
+    """A value handed to the API is outside its domain (NaN, infinite, a negative length) or of
+    the wrong type; the message names the argument. It is also a ``ValueError`` and a
+    ``TypeError``, so code written against the built-in exceptions still catches it."""
+
+
 class ConfigError(RobotlibError):
     """A robot config (YAML) or a hardware-map lookup is wrong; the message names the key."""
 

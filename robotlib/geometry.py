@@ -13,6 +13,8 @@ import math
 from collections.abc import Iterator
 from typing import NamedTuple
 
+from robotlib.errors import InputError
+
 _TWO_PI = 2.0 * math.pi
 _SERIES_THRESHOLD = 1e-4
 DEFAULT_TOLERANCE = 1e-9
@@ -27,7 +29,7 @@ def wrap_angle(radians: float) -> float:
 def _check_finite(name: str, *values: float) -> None:
     for value in values:
         if not math.isfinite(value):
-            raise ValueError(f"{name}: components must be finite, got {value!r}")
+            raise InputError(f"{name}: components must be finite, got {value!r}")
 
 
 def _log_coefficients(dtheta: float) -> tuple[float, float]:
@@ -478,11 +480,11 @@ class ChassisSpeeds(NamedTuple):
         ``dt`` must be > 0 s and the turn per step ``|omega * dt|`` below 2 pi (at a whole turn
         no constant twist reaches a displaced pose)."""
         if not (math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"ChassisSpeeds.discretize: dt must be finite and > 0 s, got {dt!r}")
+            raise InputError(f"ChassisSpeeds.discretize: dt must be finite and > 0 s, got {dt!r}")
         _check_finite("ChassisSpeeds", self.vx, self.vy, self.omega)
         dtheta = self.omega * dt
         if abs(dtheta) >= _TWO_PI:
-            raise ValueError(
+            raise InputError(
                 f"ChassisSpeeds.discretize: omega * dt must be below 2 pi rad, got {dtheta!r}"
             )
         # The log of Pose2d(vx dt, vy dt, omega dt), divided by dt; the angle is not wrapped, so

@@ -27,6 +27,7 @@ from typing import Any, TextIO
 from robotlib.clock import Clock, MonotonicClock, SimClock
 from robotlib.command import CommandScheduler
 from robotlib.config import RobotConfig
+from robotlib.errors import InputError
 from robotlib.geometry import Pose2d
 from robotlib.hardware.backend import Backend, get_backend
 from robotlib.opmode.opmode import OpMode
@@ -117,8 +118,14 @@ class Runner:
         self.backend_options = dict(backend_options or {})
         self.period = period if period is not None else config.loop_period
         if not (math.isfinite(self.period) and self.period > 0):
-            raise ValueError(f"loop period must be > 0 s, got {self.period!r}")
+            raise InputError(f"loop period must be > 0 s, got {self.period!r}")
         self.time_limit = opmode.time_limit if time_limit is OPMODE_DEFAULT else time_limit
+        if self.time_limit is not None and not (
+            math.isfinite(self.time_limit) and self.time_limit >= 0.0
+        ):
+            raise InputError(f"time limit must be None or >= 0 s, got {self.time_limit!r}")
+        if not (math.isfinite(init_time) and init_time >= 0.0):
+            raise InputError(f"init time must be >= 0 s, got {init_time!r}")
         self.init_time = init_time
         self.realtime = realtime
         self.telemetry_stream = telemetry_stream

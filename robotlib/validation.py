@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import math
 
+from robotlib.errors import InputError
+
 
 def finite(name: str, value: float) -> float:
     """``value`` as a float; NaN or infinity raises ``ValueError`` naming ``name``."""
     value = float(value)
     if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+        raise InputError(f"{name} must be finite, got {value!r}")
     return value
 
 
@@ -17,7 +19,7 @@ def positive(name: str, value: float) -> float:
     """``value`` as a float that is finite and > 0, else ``ValueError`` naming ``name``."""
     value = float(value)
     if not (math.isfinite(value) and value > 0.0):
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+        raise InputError(f"{name} must be finite and > 0, got {value!r}")
     return value
 
 

@@ -117,4 +117,8 @@ def test_bad_config_and_usage_are_reported_without_traceback(files, tmp_path, ca
     assert "bad.yaml:11: drivebase.track_width: expected a number" in err
     assert "Traceback" not in err
     assert main(["run"]) == USAGE_ERROR
+    for option, value in [("--period", "-1"), ("--period", "0"), ("--time-limit", "nan"),
+                          ("--time-limit", "-1"), ("--init-time", "soon")]:
+        assert main(["run", str(opmodes), "--robot", str(bad), option, value]) == USAGE_ERROR
+        assert f"argument {option}" in capsys.readouterr().err
     assert main(["list", str(tmp_path / "missing.py")]) == USAGE_ERROR

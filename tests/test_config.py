@@ -54,6 +54,14 @@ def line_of(text: str, fragment: str) -> int:
          "unknown key; did you mean 'wheelbase'?"),
         ("back_right: br}", "back_right: fl}", "drivebase.motors.back_right",
          "already the front_left motor"),
+        ("  wheel_radius: 0.048", "  wheel_radius: 48", "drivebase.wheel_radius",
+         "must be <= 0.5 m, got 48 (lengths are in metres)"),
+        ("imu: {type: imu}", "imu: {type: imu, inverted: true}", "devices.imu.inverted",
+         "unknown key"),
+        ("imu: {type: imu}", "imu:", "devices.imu", "has no value"),
+        ("backend: sim", "backend: sym", "backend", "unknown value 'sym'; expected one of: "),
+        ("loop_period: 0.01", "loop_period: 10", "loop_period",
+         "must be <= 1 s, got 10 (times are in seconds)"),
     ],
 )
 def test_errors_name_file_line_and_key(old, new, key, message):
@@ -90,3 +98,15 @@ def test_exponent_numbers_are_numbers_not_strings():
     # PyYAML alone reads 1e8 as the string '1e8'; a robot config takes it as a number.
     config = robot_config_from_string(MECANUM.replace("ticks_per_rev: 2000", "ticks_per_rev: 1e8"))
     assert config.devices["odo_left"].ticks_per_rev == 1e8
+
+
+def test_an_empty_odometry_section_is_not_silently_ignored():
+    text = MECANUM[: MECANUM.index("odometry:")] + "odometry: {}\n"
+    with pytest.raises(ConfigError, match="odometry: missing required key 'type'"):
+        robot_config_from_string(text, "mecanum.yaml")
+
+
+def test_keys_must_be_names():
+    text = MECANUM.replace("  imu: {type: imu}", "  1: {type: imu}")
+    with pytest.raises(ConfigError, match=r"devices: key 1 on line \d+ must be a name, not a int"):
+        robot_config_from_string(text, "mecanum.yaml")

@@ -106,7 +106,7 @@ def test_drive_desaturates_keeping_direction() -> None:
         MecanumWheelSpeeds(*(v * RADIUS for v in velocities(motors)))
     )
     assert measured.is_close(asked / 3.0)  # same direction, a third of the speed
-    assert drive.commanded_speeds == asked  # the speeds asked for
+    assert drive.commanded_speeds.is_close(asked / 3.0)  # what the motors were told
 
 
 @given(
@@ -442,3 +442,9 @@ def test_from_config_errors() -> None:
         DifferentialDrive.from_config(mecanum_config.drivebase, hardware_map)  # type: ignore[attr-defined]
     with pytest.raises(ConfigError, match="no Motor named 'fl'"):
         create_drivebase(mecanum_config, HardwareMap())  # type: ignore[arg-type]
+
+
+def test_differential_commanded_speeds_drop_the_strafe_it_cannot_do() -> None:
+    drive, _ = make_differential()
+    drive.drive(ChassisSpeeds(0.5, 0.3, 0.0))
+    assert drive.commanded_speeds.is_close(ChassisSpeeds(0.5, 0.0, 0.0))

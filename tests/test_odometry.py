@@ -465,9 +465,10 @@ def test_differential_from_config_needs_wheel_radius_for_motors() -> None:
         HolonomicOdometry.from_config(config.odometry, hardware_map)  # type: ignore[attr-defined]
 
 
-def test_create_odometry_without_a_section_is_none() -> None:
+def test_create_odometry_without_a_section_says_so() -> None:
     config, hardware_map = build(DEVICES)
-    assert create_odometry(config, hardware_map) is None  # type: ignore[arg-type]
+    with pytest.raises(ConfigError, match="no 'odometry' section"):
+        create_odometry(config, hardware_map)  # type: ignore[arg-type]
 
 
 def test_from_config_missing_device() -> None:

@@ -35,10 +35,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from robotlib.config.section import Section, load_yaml, load_yaml_file
+from robotlib.hardware.backend import available_backends
 
 DEVICE_TYPES = ("motor", "encoder", "imu")
 MECANUM_MOTORS = ("front_left", "front_right", "back_left", "back_right")
 DIFFERENTIAL_MOTORS = ("left", "right")
+#: Plausibility limits that catch values written in millimetres or inches instead of SI.
+MAX_WHEEL_RADIUS = 0.5  # m
+MAX_ROBOT_SIZE = 5.0  # m
+MAX_MOTOR_VELOCITY = 2000.0  # rad/s at the output shaft (about 19,000 rpm)
 #: Keys that name a backend's own section, at the top level or inside a device.
 BACKEND_SECTIONS = ("sim", "can")
 
@@ -146,12 +151,12 @@ def parse_robot_config(root: Section) -> RobotConfig:
     """Validate a parsed YAML root section into a ``RobotConfig``."""
     devices = _parse_devices(root.section("devices"))
     drivebase = _parse_drivebase(root.section("drivebase"), devices)
-    odometry_section = root.section("odometry", required=False)
-    odometry = _parse_odometry(odometry_section, devices) if len(odometry_section) else None
+    has_odometry = root.raw("odometry", None) is not None
+    odometry = _parse_odometry(root.section("odometry"), devices) if has_odometry else None
     config = RobotConfig(
         name=root.str("name", "robot"),
-        loop_period=root.float("loop_period", 0.01, positive=True, max=1.0),
-        backend=root.str("backend", "sim"),
+        loop_period=root.float("loop_period", 0.01, min=1e-4, max=1.0, unit="s"),
+        backend=root.str("backend", "sim", choices=available_backends()),
         devices=devices,
         drivebase=drivebase,
         odometry=odometry,
@@ -170,12 +175,18 @@ def _parse_devices(section: Section) -> dict[str, DeviceConfig]:
     for name in section:
         device = section.section(name)
         kind = device.str("type", choices=DEVICE_TYPES)
-        values: dict = {"inverted": device.bool("inverted", False)}
+        values: dict = {}
         if kind == "motor":
-            values["max_velocity"] = device.float("max_velocity", positive=True)
+            values["inverted"] = device.bool("inverted", False)
+            values["max_velocity"] = device.float(
+                "max_velocity", positive=True, max=MAX_MOTOR_VELOCITY, unit="rad/s"
+            )
         elif kind == "encoder":
+            values["inverted"] = device.bool("inverted", False)
             values["ticks_per_rev"] = device.float("ticks_per_rev", positive=True)
-            values["wheel_radius"] = device.float("wheel_radius", positive=True)
+            values["wheel_radius"] = device.float(
+                "wheel_radius", positive=True, max=MAX_WHEEL_RADIUS, unit="m"
+            )
         for backend in BACKEND_SECTIONS:
             device.raw(backend, None)
         device.check_keys()
@@ -215,12 +226,12 @@ def _parse_motors(
 
 def _parse_drivebase(section: Section, devices: Mapping[str, DeviceConfig]) -> DrivebaseConfig:
     kind = section.str("type", choices=("mecanum", "differential"))
-    track_width = section.float("track_width", positive=True)
-    wheel_radius = section.float("wheel_radius", positive=True)
+    track_width = section.float("track_width", positive=True, max=MAX_ROBOT_SIZE, unit="m")
+    wheel_radius = section.float("wheel_radius", positive=True, max=MAX_WHEEL_RADIUS, unit="m")
     if kind == "mecanum":
         drivebase: DrivebaseConfig = MecanumConfig(
             track_width=track_width,
-            wheelbase=section.float("wheelbase", positive=True),
+            wheelbase=section.float("wheelbase", positive=True, max=MAX_ROBOT_SIZE, unit="m"),
             wheel_radius=wheel_radius,
             motors=_parse_motors(section.section("motors"), MECANUM_MOTORS, devices),
         )
@@ -243,8 +254,10 @@ def _parse_odometry(section: Section, devices: Mapping[str, DeviceConfig]) -> Od
             left=_device_reference(section, "left", devices, wheels),
             right=_device_reference(section, "right", devices, wheels),
             perpendicular=_device_reference(section, "perpendicular", devices, wheels),
-            track_width=section.float("track_width", positive=True),
-            perpendicular_offset=section.float("perpendicular_offset"),
+            track_width=section.float("track_width", positive=True, max=MAX_ROBOT_SIZE, unit="m"),
+            perpendicular_offset=section.float(
+                "perpendicular_offset", min=-MAX_ROBOT_SIZE, max=MAX_ROBOT_SIZE, unit="m"
+            ),
         )
     else:
         wheels = ("encoder", "motor")
@@ -252,7 +265,7 @@ def _parse_odometry(section: Section, devices: Mapping[str, DeviceConfig]) -> Od
         odometry = DifferentialOdometryConfig(
             left=_device_reference(section, "left", devices, wheels),
             right=_device_reference(section, "right", devices, wheels),
-            track_width=section.float("track_width", positive=True),
+            track_width=section.float("track_width", positive=True, max=MAX_ROBOT_SIZE, unit="m"),
             imu=imu,
         )
     section.check_keys()

@@ -143,7 +143,15 @@ class Section:
         return key in self._data
 
     def keys(self) -> list[str]:
-        return [str(key) for key in self._data]
+        """The keys of this mapping; a key that is not a string (``1:``, ``yes:``) is an error."""
+        for key in self._data:
+            if not isinstance(key, str):
+                raise self.error(
+                    None,
+                    f"key {key!r} on line {self.line_of(key)} must be a name, not a "
+                    f"{type(key).__name__}",
+                )
+        return list(self._data)
 
     def __iter__(self) -> Iterator[str]:
         return iter(self.keys())
@@ -155,6 +163,8 @@ class Section:
         """The value at ``key`` without conversion; missing and required is an error."""
         self._read.add(key)
         if key not in self._data or self._data[key] is None:
+            if default is _REQUIRED and key in self._data:
+                raise self.error(key, "has no value")
             if default is _REQUIRED:
                 typo = difflib.get_close_matches(key, [str(k) for k in self._data], n=1, cutoff=0.8)
                 if typo and typo[0] != key:
@@ -198,20 +208,23 @@ class Section:
         min: float | None = None,
         max: float | None = None,
         positive: bool = False,
+        unit: str = "",
     ) -> float:
-        """A finite number (int or float in YAML), optionally range-checked."""
+        """A finite number (int or float in YAML), optionally range-checked; ``unit`` (e.g.
+        ``"m"``) is named in range errors, so a value in millimetres or inches stands out."""
         value = self.raw(key, default)
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.error(key, f"expected a number, got {_describe(value)}")
         value = float(value)
         if not math.isfinite(value):
             raise self.error(key, f"must be finite, got {value}")
+        units = f" {unit}" if unit else ""
         if positive and value <= 0.0:
-            raise self.error(key, f"must be > 0, got {value:g}")
+            raise self.error(key, f"must be > 0{units}, got {value:g}")
         if min is not None and value < min:
-            raise self.error(key, f"must be >= {min:g}, got {value:g}")
+            raise self.error(key, f"must be >= {min:g}{units}, got {value:g}")
         if max is not None and value > max:
-            raise self.error(key, f"must be <= {max:g}, got {value:g}")
+            raise self.error(key, f"must be <= {max:g}{units}, got {value:g}{_unit_hint(unit)}")
         return value
 
     def int(
@@ -256,6 +269,14 @@ class Section:
 
     def __repr__(self) -> str:
         return f"Section({self.source}:{self.line} {self.key_path()})"
+
+
+def _unit_hint(unit: str) -> str:
+    if unit == "m":
+        return " (lengths are in metres)"
+    if unit == "s":
+        return " (times are in seconds)"
+    return ""
 
 
 def _describe(value: Any) -> str:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 from robotlib.drivebase.drivebase import Drivebase
 from robotlib.drivebase.kinematics import DifferentialKinematics, DifferentialWheelSpeeds
@@ -30,6 +30,9 @@ class DifferentialDrive(Drivebase[DifferentialWheelSpeeds]):
     follow WPILib's ``DifferentialDrive`` with inputs in [-1, 1] (clamped) and turn positive =
     counter-clockwise (left). ``max_angular_speed`` is ``max_speed / (track_width / 2)``.
     """
+
+    holonomic: ClassVar[bool] = False
+    """It cannot strafe (``vy``)."""
 
     def __init__(
         self,

@@ -8,10 +8,11 @@ speeds are tread speeds (m/s); motors are commanded at the wheel shaft in rad/s
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Generic, Protocol, TypeVar
+from typing import ClassVar, Generic, Protocol, TypeVar
 
 from robotlib.command import Subsystem
 from robotlib.drivebase.kinematics import DifferentialWheelSpeeds, MecanumWheelSpeeds
+from robotlib.errors import InputError
 from robotlib.geometry import ChassisSpeeds
 from robotlib.hardware.devices import Motor
 from robotlib.validation import positive
@@ -33,10 +34,14 @@ class Drivebase(Subsystem, Generic[W]):
     direction of motion), and commands each motor ``speed / wheel_radius`` rad/s. Motor
     inversion is the motor's business (``Motor.inverted``).
 
-    ``commanded_speeds`` is the last ``ChassisSpeeds`` asked for (for power commands: the speeds
-    the normalised powers stand for, taking power 1 as ``max_speed``); ``log_values()`` reports
-    it as ``cmd_vx``, ``cmd_vy`` (m/s) and ``cmd_omega`` (rad/s).
+    ``commanded_speeds`` is what the motors were last told, as chassis speeds: after ``drive()``
+    the desaturated speeds (without the ``vy`` a differential drive cannot do); after a power
+    command the speeds the normalised powers stand for, taking power 1 as ``max_speed``.
+    ``log_values()`` reports it as ``cmd_vx``, ``cmd_vy`` (m/s) and ``cmd_omega`` (rad/s).
     """
+
+    #: Whether the drive can move sideways (``vy``); set by each drivebase type.
+    holonomic: ClassVar[bool]
 
     def __init__(
         self,
@@ -51,9 +56,9 @@ class Drivebase(Subsystem, Generic[W]):
         name = type(self).__name__
         for role, motor in zip(wheel_type._fields, motors, strict=True):
             if not isinstance(motor, Motor):
-                raise TypeError(f"{name}: {role} must be a Motor, got {motor!r}")
+                raise InputError(f"{name}: {role} must be a Motor, got {motor!r}")
         if len({id(m) for m in motors}) != len(motors):
-            raise ValueError(f"{name}: each wheel needs its own motor, got {list(motors)}")
+            raise InputError(f"{name}: each wheel needs its own motor, got {list(motors)}")
         self._motors = tuple(motors)
         self._wheel_type = wheel_type
         self._kinematics = kinematics
@@ -65,7 +70,7 @@ class Drivebase(Subsystem, Generic[W]):
         else:
             self._max_wheel_speed = positive(f"{name}: max_wheel_speed", max_wheel_speed)
             if self._max_wheel_speed > self._max_speed:
-                raise ValueError(
+                raise InputError(
                     f"{name}: max_wheel_speed {max_wheel_speed!r} m/s is above what the slowest "
                     f"motor can do ({self._max_speed!r} m/s); motors would clip one by one"
                 )
@@ -113,12 +118,15 @@ class Drivebase(Subsystem, Generic[W]):
 
         NaN or infinite components raise ``ValueError`` and leave the motors untouched.
         """
-        wheels = self._kinematics.to_wheel_speeds(speeds).desaturate(self._max_wheel_speed)
+        asked = self._kinematics.to_wheel_speeds(speeds)
+        wheels = asked.desaturate(self._max_wheel_speed)
         inverse_radius = self._inverse_radius
         for motor, speed in zip(self._motors, wheels, strict=True):
             motor.set_velocity(speed * inverse_radius)
-        vx, vy, omega = speeds
-        self._commanded = ChassisSpeeds(float(vx), float(vy), float(omega))
+        if wheels is asked and (speeds.vy == 0.0 or self.holonomic):
+            self._commanded = speeds
+        else:
+            self._commanded = self._kinematics.to_chassis_speeds(wheels)
 
     def stop(self) -> None:
         """Command zero power to every motor."""

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
+from robotlib.errors import InputError
 from robotlib.geometry import ChassisSpeeds, Twist2d
 from robotlib.validation import positive
 
@@ -21,14 +22,14 @@ def _check_speeds(speeds: ChassisSpeeds) -> tuple[float, float, float]:
     if not (isfinite(vx) and isfinite(vy) and isfinite(omega)):
         for name, value in (("vx", vx), ("vy", vy), ("omega", omega)):
             if not isfinite(value):
-                raise ValueError(f"chassis speeds: {name} must be finite, got {value!r}")
+                raise InputError(f"chassis speeds: {name} must be finite, got {value!r}")
     return vx, vy, omega
 
 
 def _check_wheels(kind: str, wheels: tuple[float, ...], names: tuple[str, ...]) -> None:
     for name, value in zip(names, wheels, strict=True):
         if not math.isfinite(value):
-            raise ValueError(f"{kind}: {name} must be finite, got {value!r}")
+            raise InputError(f"{kind}: {name} must be finite, got {value!r}")
 
 
 def _desaturation_scale(kind: str, wheels: tuple[float, ...], max_speed: float) -> float:
@@ -36,7 +37,7 @@ def _desaturation_scale(kind: str, wheels: tuple[float, ...], max_speed: float) 
     positive(f"{kind}.desaturate: max_speed", max_speed)
     largest = max(map(abs, wheels))
     if not math.isfinite(largest):
-        raise ValueError(f"{kind}.desaturate: wheel speeds must be finite, got {wheels!r}")
+        raise InputError(f"{kind}.desaturate: wheel speeds must be finite, got {wheels!r}")
     return max_speed / largest if largest > max_speed else 1.0
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 from robotlib.drivebase.drivebase import Drivebase
 from robotlib.drivebase.kinematics import MecanumKinematics, MecanumWheelSpeeds
@@ -26,6 +26,9 @@ class MecanumDrive(Drivebase[MecanumWheelSpeeds]):
     [-1, 1] (clamped) and command powers. ``max_angular_speed`` is ``max_speed / k`` with
     ``k = (track_width + wheelbase) / 2``.
     """
+
+    holonomic: ClassVar[bool] = True
+    """It can strafe (``vy``)."""
 
     def __init__(
         self,

@@ -13,6 +13,7 @@ import math
 from abc import ABC, abstractmethod
 from enum import Enum
 
+from robotlib.errors import InputError
 from robotlib.geometry import wrap_angle
 
 
@@ -44,7 +45,7 @@ class Motor(Device):
     def __init__(self, name: str, max_velocity: float, inverted: bool = False) -> None:
         super().__init__(name)
         if not (math.isfinite(max_velocity) and max_velocity > 0.0):
-            raise ValueError(
+            raise InputError(
                 f"motor {name!r}: max_velocity must be > 0 rad/s, got {max_velocity!r}"
             )
         self.max_velocity = float(max_velocity)
@@ -61,7 +62,7 @@ class Motor(Device):
         power = float(power)
         if not -1.0 <= power <= 1.0:
             if not math.isfinite(power):
-                raise ValueError(f"motor {self.name!r}: power must be finite, got {power!r}")
+                raise InputError(f"motor {self.name!r}: power must be finite, got {power!r}")
             power = 1.0 if power > 0.0 else -1.0
         self.mode = ControlMode.POWER
         self.command = power
@@ -73,7 +74,7 @@ class Motor(Device):
         limit = self.max_velocity
         if not -limit <= velocity <= limit:
             if not math.isfinite(velocity):
-                raise ValueError(f"motor {self.name!r}: velocity must be finite, got {velocity!r}")
+                raise InputError(f"motor {self.name!r}: velocity must be finite, got {velocity!r}")
             velocity = limit if velocity > 0.0 else -limit
         self.mode = ControlMode.VELOCITY
         self.command = velocity
@@ -122,9 +123,9 @@ class Encoder(Device):
     ) -> None:
         super().__init__(name)
         if not (math.isfinite(ticks_per_rev) and ticks_per_rev > 0):
-            raise ValueError(f"encoder {name!r}: ticks_per_rev must be > 0, got {ticks_per_rev!r}")
+            raise InputError(f"encoder {name!r}: ticks_per_rev must be > 0, got {ticks_per_rev!r}")
         if not (math.isfinite(wheel_radius) and wheel_radius > 0):
-            raise ValueError(f"encoder {name!r}: wheel_radius must be > 0 m, got {wheel_radius!r}")
+            raise InputError(f"encoder {name!r}: wheel_radius must be > 0 m, got {wheel_radius!r}")
         self._ticks_per_rev = float(ticks_per_rev)
         self._wheel_radius = float(wheel_radius)
         self._distance_per_tick = 2.0 * math.pi * self._wheel_radius / self._ticks_per_rev

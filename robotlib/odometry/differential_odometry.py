@@ -6,7 +6,7 @@ import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
-from robotlib.errors import ConfigError
+from robotlib.errors import ConfigError, InputError
 from robotlib.geometry import Pose2d, Rotation2d, Twist2d
 from robotlib.hardware.devices import Device, Encoder, Imu, Motor
 from robotlib.odometry._checks import check_pose, check_supplier
@@ -128,14 +128,14 @@ class DifferentialOdometry:
         dx = (d_left + d_right) / 2.0
         if self._heading is None:
             if heading is not None:
-                raise ValueError(
+                raise InputError(
                     "DifferentialOdometry: got a heading reading, but this odometry takes its "
                     "heading from the wheels (construct it with heading=... to use one)"
                 )
             self._pose = self._pose.exp(Twist2d(dx, 0.0, (d_right - d_left) / self._track_width))
         else:
             if heading is None:
-                raise ValueError(
+                raise InputError(
                     "DifferentialOdometry: this odometry has a heading supplier; "
                     "update_from_distances needs its heading reading too"
                 )

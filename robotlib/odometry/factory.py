@@ -19,14 +19,15 @@ _ORIGIN = Pose2d()
 
 def create_odometry(
     robot_config: RobotConfig, hardware_map: HardwareMap, initial_pose: Pose2d = _ORIGIN
-) -> OdometrySubsystem | None:
+) -> OdometrySubsystem:
     """An ``OdometrySubsystem`` over the odometry ``robot_config.odometry`` describes
     (``three_wheel`` -> ``HolonomicOdometry``, ``differential`` -> ``DifferentialOdometry``,
-    whose motor wheels use the drivebase's wheel radius), or None when the config has no
-    odometry section. Devices come from ``hardware_map``; a wrong one is a ``ConfigError``."""
+    whose motor wheels use the drivebase's wheel radius). Devices come from ``hardware_map``; a
+    wrong one, or a config without an ``odometry`` section, is a ``ConfigError``."""
     config = robot_config.odometry
     if config is None:
-        return None
+        source = getattr(robot_config, "source", None) or robot_config.name
+        raise ConfigError(f"{source}: the robot config has no 'odometry' section")
     kind = getattr(config, "type", None)
     odometry: HolonomicOdometry | DifferentialOdometry
     if kind == "three_wheel":

@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from typing import Protocol, runtime_checkable
 
 from robotlib.command import Subsystem
+from robotlib.errors import InputError
 from robotlib.geometry import Pose2d
 
 _ORIGIN = Pose2d()
@@ -35,7 +36,7 @@ class OdometrySubsystem(Subsystem):
     def __init__(self, odometry: Odometry) -> None:
         super().__init__()
         if not isinstance(odometry, Odometry):
-            raise TypeError(
+            raise InputError(
                 f"OdometrySubsystem needs an odometry with pose, update() and reset_pose(), "
                 f"got {odometry!r}"
             )
