@@ -53,7 +53,10 @@ class RunResult:
     sim_time: float = 0.0
     wall_time: float = 0.0
     period: float = 0.01
+    #: Wall seconds of each loop: sensor read, opmode, actuator write.
     loop_times: list[float] = field(default_factory=list, repr=False)
+    #: Wall seconds of the opmode's part of each loop (scheduler, odometry, drive code).
+    control_times: list[float] = field(default_factory=list, repr=False)
     overruns: int = 0
     error: BaseException | None = None
     error_phase: str | None = None
@@ -198,9 +201,12 @@ class Runner:
             self._wait_for_next_loop()
         began = time.perf_counter()
         backend.read()
+        control_began = time.perf_counter()
         step()
+        control_ended = time.perf_counter()
         backend.write()
         result.loop_times.append(time.perf_counter() - began)
+        result.control_times.append(control_ended - control_began)
         result.loops += 1
         self._record(phase)
         if self.progress_stream is not None and result.loops % 256 == 0:

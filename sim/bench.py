@@ -6,7 +6,8 @@ a velocity command that keeps changing. It reports:
 
 - ``real_time_factor``: simulated seconds per wall second for the whole run (runner included);
 - ``loop_us_median`` / ``loop_us_p99``: the cost of one loop (sensor read, scheduler, odometry,
-  drive, actuator write), in microseconds;
+  drive, actuator write), in microseconds, split into ``control_us_median`` (the opmode's part:
+  scheduler, odometry, drive) and ``sim_io_us_median`` (the simulator's read and write);
 - ``odometry_drift_m`` / ``odometry_drift_rad``: how far the odometry's end pose is from the true
   one, which shows what each plant's sensor errors do.
 
@@ -81,6 +82,7 @@ def bench_plant(config: RobotConfig, plant: str, *, duration: float, period: flo
     true, estimate = result.final_true_pose, result.final_estimated_pose
     assert true is not None and estimate is not None
     loop_us = [t * 1e6 for t in result.loop_times]
+    control_us = [t * 1e6 for t in result.control_times]
     return {
         "sim_seconds": round(result.sim_time, 6),
         "wall_seconds": round(result.wall_time, 4),
@@ -88,6 +90,10 @@ def bench_plant(config: RobotConfig, plant: str, *, duration: float, period: flo
         "real_time_factor": round(result.real_time_factor, 1),
         "loop_us_median": round(statistics.median(loop_us), 2),
         "loop_us_p99": round(_percentile(loop_us, 0.99), 2),
+        "control_us_median": round(statistics.median(control_us), 2),
+        "sim_io_us_median": round(
+            statistics.median([a - b for a, b in zip(loop_us, control_us, strict=True)]), 2
+        ),
         "odometry_drift_m": round(true.translation.distance(estimate.translation), 6),
         "odometry_drift_rad": round(abs((true.rotation - estimate.rotation).radians), 6),
     }

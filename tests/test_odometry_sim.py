@@ -40,11 +40,11 @@ class RandomDrive(CommandOpMode):
         self.drive.drive(self.speeds)
 
 
-def run_random_drive(config, plant):
+def run_random_drive(config, plant, **overrides):
     result = Runner(
         RandomDrive(),
         config,
-        backend_options={"settings": preset_settings(plant, config, seed=3)},
+        backend_options={"settings": preset_settings(plant, config, seed=3, **overrides)},
         telemetry_stream=None,
     ).run()
     assert result.ok, result.summary()
@@ -57,12 +57,25 @@ def run_random_drive(config, plant):
 
 
 def test_ideal_sensors_track_a_30_s_random_drive_within_a_millimetre():
-    # Ideal plant and dead wheels, with ticks so fine that quantisation does not matter.
-    config = robot_config_from_string(MECANUM.replace("ticks_per_rev: 2000", "ticks_per_rev: 1e8"))
-    true, estimate, travelled = run_random_drive(config, "ideal")
+    # The full physics plant (motion within a loop is not a constant twist) with ideal dead
+    # wheels: no slip, no mounting error, the example's 2000 ticks per revolution.
+    config = robot_config_from_string(MECANUM)
+    true, estimate, travelled = run_random_drive(
+        config, "physics", slip=0.0, noise=0.0, track_width_error=0.0,
+        perpendicular_offset_error=0.0,
+    )
     assert travelled > 10.0  # it really went somewhere
     assert true.translation.distance(estimate.translation) < 0.001
     assert abs((true.rotation - estimate.rotation).radians) < 0.001
+
+
+def test_ideal_plant_and_fine_ticks_make_odometry_exact():
+    # On the ideal plant each loop's motion is one constant twist, so with ticks fine enough
+    # the three-wheel odometry reproduces the true pose to a micrometre.
+    config = robot_config_from_string(MECANUM.replace("ticks_per_rev: 2000", "ticks_per_rev: 1e8"))
+    true, estimate, _ = run_random_drive(config, "ideal")
+    assert true.translation.distance(estimate.translation) < 1e-6
+    assert abs((true.rotation - estimate.rotation).radians) < 1e-6
 
 
 def test_realistic_sensors_drift_is_reported(capsys):
