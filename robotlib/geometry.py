@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
-from typing import NamedTuple
+from typing import Self
 
 from robotlib.errors import InputError
 
@@ -228,28 +228,108 @@ def _translation(x: float, y: float) -> Translation2d:
     return translation
 
 
-class Twist2d(NamedTuple):
+class _Triple:
+    """What the three-component values share: finite float components, immutability, value
+    equality with their own type only, arithmetic component by component."""
+
+    __slots__ = ()
+    _names: tuple[str, str, str]
+
+    def _values(self) -> tuple[float, float, float]:
+        raise NotImplementedError
+
+    def __iter__(self) -> Iterator[float]:
+        return iter(self._values())
+
+    def __add__(self, other: object) -> Self:
+        if type(other) is not type(self):
+            return NotImplemented
+        a, b, c = self._values()
+        x, y, z = other._values()  # type: ignore[attr-defined]
+        return type(self)(a + x, b + y, c + z)
+
+    def __sub__(self, other: object) -> Self:
+        if type(other) is not type(self):
+            return NotImplemented
+        a, b, c = self._values()
+        x, y, z = other._values()  # type: ignore[attr-defined]
+        return type(self)(a - x, b - y, c - z)
+
+    def __mul__(self, scalar: float) -> Self:
+        a, b, c = self._values()
+        return type(self)(a * scalar, b * scalar, c * scalar)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, scalar: float) -> Self:
+        a, b, c = self._values()
+        return type(self)(a / scalar, b / scalar, c / scalar)
+
+    def __neg__(self) -> Self:
+        a, b, c = self._values()
+        return type(self)(-a, -b, -c)
+
+    def is_close(self, other: Self, tolerance: float = DEFAULT_TOLERANCE) -> bool:
+        """True when every component differs by at most ``tolerance``."""
+        return all(abs(p - q) <= tolerance for p, q in zip(self, other, strict=True))
+
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        return self._values() == other._values()  # type: ignore[attr-defined]
+
+    def __hash__(self) -> int:
+        return hash((type(self).__name__, *self._values()))
+
+    def __repr__(self) -> str:
+        parts = ", ".join(f"{n}={v!r}" for n, v in zip(self._names, self._values(), strict=True))
+        return f"{type(self).__name__}({parts})"
+
+
+def _finite_triple(
+    kind: str, names: tuple[str, str, str], a: float, b: float, c: float
+) -> tuple[float, float, float]:
+    """The three components as floats; a NaN, infinite or non-number one raises ``InputError``
+    naming it."""
+    isfinite = math.isfinite
+    try:
+        a, b, c = float(a), float(b), float(c)
+        if isfinite(a) and isfinite(b) and isfinite(c):
+            return a, b, c
+    except (TypeError, ValueError):
+        pass
+    for name, value in zip(names, (a, b, c), strict=True):
+        if not (isinstance(value, int | float) and isfinite(value)):
+            raise InputError(f"{kind}: {name} must be a finite number, got {value!r}")
+    raise AssertionError("unreachable")
+
+
+class Twist2d(_Triple):
     """A constant-velocity motion over one step, in the frame of the pose it starts from.
 
     ``dx`` forward (m), ``dy`` left (m), ``dtheta`` counter-clockwise (rad); not wrapped.
     """
 
-    dx: float = 0.0
-    dy: float = 0.0
-    dtheta: float = 0.0
+    __slots__ = ("_dx", "_dy", "_dtheta")
+    _names = ("dx", "dy", "dtheta")
 
-    def __mul__(self, scalar: float) -> Twist2d:  # type: ignore[override]
-        return Twist2d(self.dx * scalar, self.dy * scalar, self.dtheta * scalar)
+    def __init__(self, dx: float = 0.0, dy: float = 0.0, dtheta: float = 0.0) -> None:
+        self._dx, self._dy, self._dtheta = _finite_triple("Twist2d", self._names, dx, dy, dtheta)
 
-    # Without this, ``2 * twist`` would be tuple repetition (a 6-tuple).
-    __rmul__ = __mul__  # type: ignore[assignment]
+    @property
+    def dx(self) -> float:
+        return self._dx
 
-    def is_close(self, other: Twist2d, tolerance: float = DEFAULT_TOLERANCE) -> bool:
-        return (
-            abs(self.dx - other.dx) <= tolerance
-            and abs(self.dy - other.dy) <= tolerance
-            and abs(self.dtheta - other.dtheta) <= tolerance
-        )
+    @property
+    def dy(self) -> float:
+        return self._dy
+
+    @property
+    def dtheta(self) -> float:
+        return self._dtheta
+
+    def _values(self) -> tuple[float, float, float]:
+        return self._dx, self._dy, self._dtheta
 
 
 class Transform2d:
@@ -449,13 +529,32 @@ class Pose2d:
         return f"Pose2d(x={self.x!r}, y={self.y!r}, heading={self.heading!r})"
 
 
-class ChassisSpeeds(NamedTuple):
+class ChassisSpeeds(_Triple):
     """Velocity of the robot in its own frame: ``vx`` forward and ``vy`` left (m/s), ``omega``
     counter-clockwise (rad/s)."""
 
-    vx: float = 0.0
-    vy: float = 0.0
-    omega: float = 0.0
+    __slots__ = ("_vx", "_vy", "_omega")
+    _names = ("vx", "vy", "omega")
+
+    def __init__(self, vx: float = 0.0, vy: float = 0.0, omega: float = 0.0) -> None:
+        self._vx, self._vy, self._omega = _finite_triple(
+            "ChassisSpeeds", self._names, vx, vy, omega
+        )
+
+    @property
+    def vx(self) -> float:
+        return self._vx
+
+    @property
+    def vy(self) -> float:
+        return self._vy
+
+    @property
+    def omega(self) -> float:
+        return self._omega
+
+    def _values(self) -> tuple[float, float, float]:
+        return self._vx, self._vy, self._omega
 
     @classmethod
     def from_field_relative(
@@ -481,7 +580,6 @@ class ChassisSpeeds(NamedTuple):
         no constant twist reaches a displaced pose)."""
         if not (math.isfinite(dt) and dt > 0.0):
             raise InputError(f"ChassisSpeeds.discretize: dt must be finite and > 0 s, got {dt!r}")
-        _check_finite("ChassisSpeeds", self.vx, self.vy, self.omega)
         dtheta = self.omega * dt
         if abs(dtheta) >= _TWO_PI:
             raise InputError(
@@ -492,28 +590,3 @@ class ChassisSpeeds(NamedTuple):
         a, half = _log_coefficients(dtheta)
         vx, vy = self.vx, self.vy
         return ChassisSpeeds(a * vx + half * vy, -half * vx + a * vy, self.omega)
-
-    def __add__(self, other: ChassisSpeeds) -> ChassisSpeeds:  # type: ignore[override]
-        return ChassisSpeeds(self.vx + other.vx, self.vy + other.vy, self.omega + other.omega)
-
-    def __sub__(self, other: ChassisSpeeds) -> ChassisSpeeds:
-        return ChassisSpeeds(self.vx - other.vx, self.vy - other.vy, self.omega - other.omega)
-
-    def __mul__(self, scalar: float) -> ChassisSpeeds:  # type: ignore[override]
-        return ChassisSpeeds(self.vx * scalar, self.vy * scalar, self.omega * scalar)
-
-    # Without this, ``2 * speeds`` would be tuple repetition (a 6-tuple).
-    __rmul__ = __mul__  # type: ignore[assignment]
-
-    def __truediv__(self, scalar: float) -> ChassisSpeeds:
-        return ChassisSpeeds(self.vx / scalar, self.vy / scalar, self.omega / scalar)
-
-    def __neg__(self) -> ChassisSpeeds:
-        return ChassisSpeeds(-self.vx, -self.vy, -self.omega)
-
-    def is_close(self, other: ChassisSpeeds, tolerance: float = DEFAULT_TOLERANCE) -> bool:
-        return (
-            abs(self.vx - other.vx) <= tolerance
-            and abs(self.vy - other.vy) <= tolerance
-            and abs(self.omega - other.omega) <= tolerance
-        )

@@ -178,16 +178,16 @@ def test_stop_and_log_values() -> None:
 @pytest.mark.parametrize(
     ("speeds", "name"),
     [
-        (ChassisSpeeds(math.nan, 0.0, 0.0), "vx"),
-        (ChassisSpeeds(0.0, math.inf, 0.0), "vy"),
-        (ChassisSpeeds(0.0, 0.0, math.nan), "omega"),
+        ((math.nan, 0.0, 0.0), "vx"),
+        ((0.0, math.inf, 0.0), "vy"),
+        ((0.0, 0.0, math.nan), "omega"),
     ],
 )
-def test_drive_rejects_nan_and_leaves_motors_alone(speeds: ChassisSpeeds, name: str) -> None:
+def test_drive_rejects_nan_and_leaves_motors_alone(speeds: tuple, name: str) -> None:
     drive, motors = make_mecanum()
     drive.drive(ChassisSpeeds(0.1, 0.0, 0.0))
     with pytest.raises(ValueError, match=name):
-        drive.drive(speeds)
+        drive.drive(ChassisSpeeds(*speeds))  # NaN speeds cannot even be built
     assert velocities(motors) == pytest.approx([2.0] * 4)
     assert drive.commanded_speeds == ChassisSpeeds(0.1, 0.0, 0.0)
 

@@ -15,6 +15,7 @@ from robotlib.drivebase import (
     MecanumKinematics,
     MecanumWheelSpeeds,
 )
+from robotlib.errors import InputError
 from robotlib.geometry import ChassisSpeeds, Twist2d
 
 speed = st.floats(-5.0, 5.0, allow_nan=False)
@@ -184,17 +185,14 @@ def test_geometry_must_be_positive(bad: float) -> None:
 @pytest.mark.parametrize(
     ("speeds", "name"),
     [
-        (ChassisSpeeds(math.nan, 0.0, 0.0), "vx"),
-        (ChassisSpeeds(0.0, math.inf, 0.0), "vy"),
-        (ChassisSpeeds(0.0, 0.0, -math.inf), "omega"),
+        ((math.nan, 0.0, 0.0), "vx"),
+        ((0.0, math.inf, 0.0), "vy"),
+        ((0.0, 0.0, -math.inf), "omega"),
     ],
 )
-def test_nan_speeds_rejected(speeds: ChassisSpeeds, name: str) -> None:
-    with pytest.raises(ValueError, match=name):
-        MecanumKinematics(0.4, 0.3).to_wheel_speeds(speeds)
-    if name != "vy":
-        with pytest.raises(ValueError, match=name):
-            DifferentialKinematics(0.4).to_wheel_speeds(speeds)
+def test_nan_speeds_cannot_be_built(speeds: tuple, name: str) -> None:
+    with pytest.raises(InputError, match=f"ChassisSpeeds: {name} must be a finite number"):
+        ChassisSpeeds(*speeds)
 
 
 def test_nan_wheels_rejected() -> None:

@@ -16,16 +16,6 @@ from robotlib.geometry import ChassisSpeeds, Twist2d
 from robotlib.validation import positive
 
 
-def _check_speeds(speeds: ChassisSpeeds) -> tuple[float, float, float]:
-    vx, vy, omega = speeds
-    isfinite = math.isfinite
-    if not (isfinite(vx) and isfinite(vy) and isfinite(omega)):
-        for name, value in (("vx", vx), ("vy", vy), ("omega", omega)):
-            if not isfinite(value):
-                raise InputError(f"chassis speeds: {name} must be finite, got {value!r}")
-    return vx, vy, omega
-
-
 def _check_wheels(kind: str, wheels: tuple[float, ...], names: tuple[str, ...]) -> None:
     for name, value in zip(names, wheels, strict=True):
         if not math.isfinite(value):
@@ -109,8 +99,8 @@ class MecanumKinematics:
         object.__setattr__(self, "k", (track_width + wheelbase) / 2.0)
 
     def to_wheel_speeds(self, speeds: ChassisSpeeds) -> MecanumWheelSpeeds:
-        """Wheel tread speeds (m/s) for robot-frame chassis ``speeds``; NaN raises."""
-        vx, vy, omega = _check_speeds(speeds)
+        """Wheel tread speeds (m/s) for robot-frame chassis ``speeds``."""
+        vx, vy, omega = speeds
         turn = self.k * omega
         return MecanumWheelSpeeds(vx - vy - turn, vx + vy + turn, vx + vy - turn, vx - vy + turn)
 
@@ -150,7 +140,7 @@ class DifferentialKinematics:
 
     def to_wheel_speeds(self, speeds: ChassisSpeeds) -> DifferentialWheelSpeeds:
         """Side tread speeds (m/s) for robot-frame chassis ``speeds`` (``vy`` is ignored)."""
-        vx, _, omega = _check_speeds(speeds)
+        vx, _, omega = speeds
         turn = omega * self.track_width / 2.0
         return DifferentialWheelSpeeds(vx - turn, vx + turn)
 
