@@ -44,11 +44,11 @@ class DriveSquare(CommandOpMode):
         ).finally_do(lambda interrupted: self.drive.stop())
 
     def loop(self) -> None:
-        super().loop()
+        """After the scheduler has run: report the odometry's pose."""
         pose = self.odometry.pose
-        self.telemetry.add_data("x", pose.x, ".3f")
-        self.telemetry.add_data("y", pose.y, ".3f")
-        self.telemetry.add_data("heading", pose.heading, ".3f")
+        self.telemetry.add_data("x", pose.x)
+        self.telemetry.add_data("y", pose.y)
+        self.telemetry.add_data("heading", pose.heading)
         self.telemetry.update()
 
     def finish(self) -> None:

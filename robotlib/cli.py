@@ -13,13 +13,20 @@ import argparse
 import datetime
 import math
 import sys
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
 from robotlib.config import load_robot_config
 from robotlib.errors import RobotlibError
 from robotlib.hardware.backend import available_backends
-from robotlib.opmode.loader import find_opmodes, load_opmode_class, opmode_kind, split_spec
+from robotlib.opmode.loader import (
+    create_opmode,
+    find_opmodes,
+    load_opmode_class,
+    opmode_kind,
+    split_spec,
+)
 from robotlib.runner import OPMODE_DEFAULT, Runner
 
 #: Exit code for bad usage, a bad config or an opmode that cannot be loaded.
@@ -103,8 +110,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         return _run(args)
     except RobotlibError as error:
+        cause = error.__cause__
+        if cause is not None:  # user code raised while being loaded or built
+            traceback.print_exception(cause, file=sys.stderr)
         print(f"robotlib: error: {error}", file=sys.stderr)
-        return USAGE_ERROR
+        return USAGE_ERROR if cause is None else 1
 
 
 def console_main() -> None:
@@ -113,7 +123,11 @@ def console_main() -> None:
 
 
 def _list(file: str) -> int:
-    for cls in find_opmodes(file):
+    found = find_opmodes(file)
+    if not found:
+        print(f"robotlib: {file} defines no opmode classes", file=sys.stderr)
+        return 1
+    for cls in found:
         limit = "no time limit" if cls.time_limit is None else f"{cls.time_limit:g} s"
         doc = (cls.__doc__ or "").strip().splitlines()
         summary = f"  {doc[0]}" if doc else ""
@@ -126,7 +140,7 @@ def _run(args: argparse.Namespace) -> int:
     config = load_robot_config(args.robot)
     run_dir = args.out or _default_run_dir(args.opmode, opmode_class.__name__)
     runner = Runner(
-        opmode_class(),
+        create_opmode(opmode_class),
         config,
         backend=args.backend,
         period=args.period,

@@ -10,6 +10,7 @@ expansions near zero rotation so that straight-line motion is exact rather than 
 from __future__ import annotations
 
 import math
+import types
 from collections.abc import Iterator
 from typing import Self
 
@@ -32,6 +33,24 @@ def _check_finite(name: str, *values: float) -> None:
             raise InputError(f"{name}: components must be finite, got {value!r}")
 
 
+def _finite(kind: str, name: str, value: float) -> float:
+    """``value`` as a float; a NaN, infinite or non-number value raises ``InputError``."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    if not math.isfinite(number) or isinstance(value, bool | str):
+        raise InputError(f"{kind}: {name} must be a finite number, got {value!r}")
+    return number
+
+
+def _expect(kind: str, value: object, expected: type | types.UnionType) -> None:
+    if not isinstance(value, expected):
+        kinds = getattr(expected, "__args__", (expected,))
+        wanted = " or ".join(k.__name__ for k in kinds)
+        raise InputError(f"{kind}: expected a {wanted}, got {value!r}")
+
+
 def _log_coefficients(dtheta: float) -> tuple[float, float]:
     """``(a, dtheta / 2)`` with ``a = (dtheta / 2) * cot(dtheta / 2)``: the SE(2) log's inverse
     V matrix is ``[[a, half], [-half, a]]``. Written with half-angle sine and cosine, so it does
@@ -49,8 +68,7 @@ class Rotation2d:
     __slots__ = ("_radians", "_cos", "_sin")
 
     def __init__(self, radians: float = 0.0) -> None:
-        radians = float(radians)
-        _check_finite("Rotation2d", radians)
+        radians = _finite("Rotation2d", "radians", radians)
         self._radians = wrap_angle(radians)
         self._cos = math.cos(self._radians)
         self._sin = math.sin(self._radians)
@@ -98,6 +116,7 @@ class Rotation2d:
 
     def rotate_by(self, other: Rotation2d) -> Rotation2d:
         """This angle plus ``other``, composed through cos/sin (no drift from repeated wraps)."""
+        _expect("Rotation2d.rotate_by", other, Rotation2d)
         cos = self._cos * other._cos - self._sin * other._sin
         sin = self._cos * other._sin + self._sin * other._cos
         return Rotation2d._from_parts(math.atan2(sin, cos), cos, sin)
@@ -136,10 +155,8 @@ class Translation2d:
     __slots__ = ("_x", "_y")
 
     def __init__(self, x: float = 0.0, y: float = 0.0) -> None:
-        x, y = float(x), float(y)
-        _check_finite("Translation2d", x, y)
-        self._x = x
-        self._y = y
+        self._x = _finite("Translation2d", "x", x)
+        self._y = _finite("Translation2d", "y", y)
 
     @classmethod
     def from_polar(cls, distance: float, angle: Rotation2d) -> Translation2d:
@@ -167,6 +184,7 @@ class Translation2d:
 
     def rotate_by(self, rotation: Rotation2d) -> Translation2d:
         """This vector rotated counter-clockwise by ``rotation``."""
+        _expect("Translation2d.rotate_by", rotation, Rotation2d)
         c, s = rotation.cos, rotation.sin
         return _translation(self._x * c - self._y * s, self._x * s + self._y * c)
 
@@ -413,8 +431,10 @@ class Pose2d:
     __slots__ = ("_translation", "_rotation")
 
     def __init__(self, x: float = 0.0, y: float = 0.0, heading: float | Rotation2d = 0.0) -> None:
-        self._translation = Translation2d(x, y)
-        self._rotation = heading if isinstance(heading, Rotation2d) else Rotation2d(heading)
+        self._translation = _translation(_finite("Pose2d", "x", x), _finite("Pose2d", "y", y))
+        if not isinstance(heading, Rotation2d):
+            heading = Rotation2d(_finite("Pose2d", "heading", heading))
+        self._rotation = heading
 
     @classmethod
     def from_parts(cls, translation: Translation2d, rotation: Rotation2d) -> Pose2d:
@@ -450,6 +470,7 @@ class Pose2d:
         A ``Pose2d`` is accepted as the transform from the origin to it, so that
         ``b.transform_by(a.relative_to(b)) == a``.
         """
+        _expect("Pose2d.transform_by", transform, Transform2d | Pose2d)
         return Pose2d.from_parts(
             self._translation + transform.translation.rotate_by(self._rotation),
             self._rotation.rotate_by(transform.rotation),

@@ -185,11 +185,12 @@ class Runner:
         except KeyboardInterrupt:
             result.reason = INTERRUPTED
             self._stop_after_failure()
-        except Exception as error:  # noqa: BLE001 (user code may raise anything)
+        except (Exception, SystemExit) as error:  # user code may raise anything, even exit
             self._record_error(error, phase)
             if phase != "stop":
                 self._stop_after_failure()
         finally:
+            self._end_commands()
             self._finish(backend)
         return result
 
@@ -262,7 +263,7 @@ class Runner:
             result.reason = ERROR
             result.error = error
             result.error_phase = phase
-            result.traceback = traceback.format_exc()
+            result.traceback = "".join(traceback.format_exception(error))
 
     def _stop_after_failure(self) -> None:
         """Run the opmode's stop phase after a failure; a second failure is kept only if first."""
@@ -270,7 +271,15 @@ class Runner:
             self.opmode.run_stop()
         except KeyboardInterrupt:
             self._result.reason = INTERRUPTED
-        except Exception as error:  # noqa: BLE001
+        except (Exception, SystemExit) as error:
+            self._record_error(error, "stop")
+
+    def _end_commands(self) -> None:
+        """End (interrupted) whatever commands are still scheduled, e.g. by an opmode that used
+        the scheduler itself; a failing ``end()`` is reported like any stop-phase error."""
+        try:
+            CommandScheduler.get_instance().shutdown()
+        except (Exception, SystemExit) as error:
             self._record_error(error, "stop")
 
     def _finish(self, backend: Backend) -> None:

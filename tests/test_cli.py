@@ -122,3 +122,32 @@ def test_bad_config_and_usage_are_reported_without_traceback(files, tmp_path, ca
         assert main(["run", str(opmodes), "--robot", str(bad), option, value]) == USAGE_ERROR
         assert f"argument {option}" in capsys.readouterr().err
     assert main(["list", str(tmp_path / "missing.py")]) == USAGE_ERROR
+
+
+def test_an_opmode_file_that_fails_to_import_exits_1_with_its_traceback(tmp_path, capsys):
+    broken = tmp_path / "broken.py"
+    broken.write_text("from robotlib.opmode import OpMode\n\nclass Auto(OpMode)\n    pass\n")
+    robot = tmp_path / "robot.yaml"
+    robot.write_text(ROBOT_YAML)
+    assert main(["run", str(broken), "--robot", str(robot)]) == 1
+    err = capsys.readouterr().err
+    assert "SyntaxError" in err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith(f"robotlib: error: {broken}: importing it raised")
+
+    crashes = tmp_path / "crashes.py"
+    crashes.write_text(
+        "from robotlib.opmode import OpMode\n\nclass Auto(OpMode):\n"
+        "    def __init__(self):\n        super().__init__()\n        1 / 0\n"
+    )
+    assert main(["run", str(crashes), "--robot", str(robot)]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" in err and "1 / 0" in err
+    assert "robotlib: error: Auto() raised ZeroDivisionError: division by zero" in err
+
+
+def test_list_on_a_file_without_opmodes_says_so(tmp_path, capsys):
+    empty = tmp_path / "empty.py"
+    empty.write_text("x = 1\n")
+    assert main(["list", str(empty)]) == 1
+    assert "defines no opmode classes" in capsys.readouterr().err

@@ -14,7 +14,9 @@ from robotlib.command import (
     ParallelCommandGroup,
     ParallelDeadlineGroup,
     ParallelRaceGroup,
+    ProxyCommand,
     RunCommand,
+    ScheduleCommand,
     SelectCommand,
     SequentialCommandGroup,
     Subsystem,
@@ -104,6 +106,68 @@ def test_add_commands_to_parallel_group_checks_existing_members():
     group = ParallelCommandGroup(named("A", arm))
     with pytest.raises(IllegalCommandUse, match="'A' and 'B' both require 'arm'"):
         group.add_commands(named("B", arm))
+
+
+@pytest.mark.parametrize(
+    "make",
+    [SequentialCommandGroup, ParallelCommandGroup, ParallelRaceGroup, ParallelDeadlineGroup],
+    ids=["sequential", "parallel", "race", "deadline"],
+)
+@pytest.mark.parametrize(
+    "compose",
+    [
+        lambda g: g.with_timeout(5.0),
+        lambda g: SequentialCommandGroup(g),
+        lambda g: ParallelCommandGroup(g, named("Other", Part("other"))),
+    ],
+    ids=["with_timeout", "in_sequence", "in_parallel"],
+)
+def test_add_commands_to_a_composed_group_is_refused(make, compose):
+    arm = Part("arm")
+    inner = make(named("First"))
+    outer = compose(inner)
+    with pytest.raises(IllegalCommandUse, match="composition") as info:
+        inner.add_commands(named("Late", arm))
+    assert info.value.group is inner
+    assert len(inner.commands) == 1
+    assert not inner.has_requirement(arm) and not outer.has_requirement(arm)
+    assert not named("Free").is_composed()
+
+
+def test_add_commands_cannot_make_parallel_members_share_a_subsystem():
+    arm = Part("arm")
+    sequence = SequentialCommandGroup(named("A"))
+    ParallelCommandGroup(sequence, named("B", arm))
+    late = named("C", arm)
+    with pytest.raises(IllegalCommandUse):
+        sequence.add_commands(late)
+    assert not late.is_composed()
+
+
+def test_add_commands_to_a_scheduled_group_is_refused():
+    group = SequentialCommandGroup(named("A"))
+    group.schedule()
+    late = named("B")
+    with pytest.raises(IllegalCommandUse, match="scheduled|running"):
+        group.add_commands(late)
+    assert not late.is_composed() and len(group.commands) == 1
+
+
+def test_schedule_command_of_a_composed_command_is_refused_at_construction():
+    member = named("Member")
+    SequentialCommandGroup(member)
+    with pytest.raises(IllegalCommandUse, match="'Member'.*composition") as info:
+        ScheduleCommand(named("Free"), member)
+    assert info.value.command is member
+
+
+def test_proxy_of_a_composed_command_is_refused_at_construction():
+    member = named("Member")
+    member.with_timeout(1.0)
+    with pytest.raises(IllegalCommandUse, match="'Member'.*composition"):
+        member.as_proxy()
+    with pytest.raises(IllegalCommandUse, match="'Member'"):
+        ProxyCommand(member)
 
 
 def test_groups_reject_non_commands():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import pytest
@@ -13,6 +14,7 @@ from robotlib.clock import SimClock
 from robotlib.command import (
     CommandError,
     CommandScheduler,
+    FinallyCommand,
     FunctionalCommand,
     InstantCommand,
     ParallelRaceGroup,
@@ -22,6 +24,7 @@ from robotlib.command import (
     WaitCommand,
     WaitUntilCommand,
 )
+from robotlib.errors import InputError
 
 
 def step(scheduler: CommandScheduler, clock: SimClock, seconds: float = 0.02) -> None:
@@ -256,6 +259,43 @@ def test_handle_interrupt_only_on_interruption(scheduler, log):
     assert log[-2:] == ["B.end(True)", "handled"]
 
 
+def test_finally_do_with_a_callable_taking_no_argument_is_refused_at_construction(log):
+    cmd = Probe("Lift", log)
+    with pytest.raises(InputError, match="'Lift'.*finally_do.*interrupted.*handle_interrupt"):
+        cmd.finally_do(lambda: None)
+    with pytest.raises(InputError, match="'Lift'"):
+        FinallyCommand(cmd, lambda a, b: None)
+    assert not cmd.is_composed()
+
+
+def test_handle_interrupt_with_a_callable_taking_an_argument_is_refused_at_construction(log):
+    cmd = Probe("Lift", log)
+    with pytest.raises(InputError, match="'Lift'.*handle_interrupt.*no argument.*finally_do"):
+        cmd.handle_interrupt(lambda interrupted: None)
+    assert not cmd.is_composed()
+
+
+def test_end_callbacks_accept_any_callable_that_fits(scheduler, log):
+    class Recorder:
+        def __init__(self):
+            self.calls = []
+
+        def on_end(self, interrupted, *, tag="x"):
+            self.calls.append((interrupted, tag))
+
+        def on_cut(self, *args):
+            self.calls.append(args)
+
+    rec = Recorder()
+    cmd = Probe("A", log).finally_do(rec.on_end).handle_interrupt(rec.on_cut)
+    Probe("B", log).finally_do(functools.partial(lambda label, i: None, "label"))
+    Probe("C", log).finally_do(print)
+    Probe("D", log).finally_do(vars)  # a builtin without a signature: accepted as is
+    cmd.schedule()
+    cmd.cancel()
+    assert rec.calls == [(True, "x"), ()]
+
+
 # ------------------------------------------------------------------------------ overrides
 
 
@@ -317,15 +357,12 @@ def test_and_then_builds_a_sequence_accepting_callables(scheduler, log):
     assert isinstance(cmd, SequentialCommandGroup)
     cmd.schedule()
     scheduler.run()
-    assert log == [
-        "A.init",
-        "A.exec",
-        "A.end(False)",
-        "callable",
-        "B.init",
-        "B.exec",
-        "B.end(False)",
-    ]
+    assert log == ["A.init", "A.exec", "A.end(False)", "callable"]
+    scheduler.run()  # the instant command finishes; B initializes
+    assert log[-1] == "B.init"
+    scheduler.run()
+    assert log[-2:] == ["B.exec", "B.end(False)"]
+    assert not cmd.is_scheduled()
 
 
 def test_before_starting_runs_first(scheduler, log):
@@ -333,12 +370,17 @@ def test_before_starting_runs_first(scheduler, log):
     cmd = Probe("A", log, finish_after=1).before_starting(lambda: log.append("before"), arm)
     assert set(cmd.get_requirements()) == {arm}
     cmd.schedule()
+    assert log == ["before"]
+    scheduler.run()
+    assert log == ["before", "A.init"]
     scheduler.run()
     assert log == ["before", "A.init", "A.exec", "A.end(False)"]
     cmd2 = Probe("C", log, finish_after=1).before_starting(Probe("B", log, finish_after=1))
     cmd2.schedule()
     scheduler.run()
+    scheduler.run()
     assert log[-6:] == ["B.init", "B.exec", "B.end(False)", "C.init", "C.exec", "C.end(False)"]
+    assert not cmd2.is_scheduled()
 
 
 def test_along_with_race_with_deadline_with(scheduler, log):

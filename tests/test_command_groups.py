@@ -25,23 +25,32 @@ from robotlib.command import (
 # ----------------------------------------------------------------------------- sequential
 
 
-def test_sequential_runs_members_in_order_and_hands_over_in_the_same_loop(scheduler, log):
+def test_sequential_initializes_the_next_member_in_the_loop_and_executes_it_in_the_next(
+    scheduler, log
+):
+    # commands2 2024: the finished member ends and the next one initializes in the same loop;
+    # the next one first executes in the following loop
     group = SequentialCommandGroup(Probe("A", log, finish_after=1), Probe("B", log, finish_after=2))
     group.schedule()
     assert log == ["A.init"]
     scheduler.run()
-    assert log == ["A.init", "A.exec", "A.end(False)", "B.init", "B.exec"]
+    assert log == ["A.init", "A.exec", "A.end(False)", "B.init"]
+    scheduler.run()
+    assert log[-1] == "B.exec" and group.is_scheduled()
     scheduler.run()
     assert log[-2:] == ["B.exec", "B.end(False)"]
     assert not group.is_scheduled()
 
 
-def test_sequential_of_instant_commands_completes_in_one_run(scheduler):
+def test_sequential_of_instant_commands_takes_one_loop_per_member(scheduler):
     calls = []
     group = SequentialCommandGroup(*(InstantCommand(lambda i=i: calls.append(i)) for i in range(5)))
     group.schedule()
+    assert calls == [0]  # the first member initializes when the group is scheduled
+    for loop in range(1, 5):
+        scheduler.run()
+        assert calls == list(range(loop + 1)) and group.is_scheduled()
     scheduler.run()
-    assert calls == [0, 1, 2, 3, 4]
     assert not group.is_scheduled()
 
 
@@ -51,8 +60,17 @@ def test_sequential_interrupted_ends_only_the_current_member(scheduler, log):
     )
     group.schedule()
     scheduler.run()
+    scheduler.run()
     group.cancel()
     assert log == ["A.init", "A.exec", "A.end(False)", "B.init", "B.exec", "B.end(True)"]
+
+
+def test_sequential_interrupted_right_after_hand_over_ends_the_new_member(scheduler, log):
+    group = SequentialCommandGroup(Probe("A", log, finish_after=1), Probe("B", log))
+    group.schedule()
+    scheduler.run()
+    group.cancel()
+    assert log == ["A.init", "A.exec", "A.end(False)", "B.init", "B.end(True)"]
 
 
 def test_sequential_can_be_run_again(scheduler, log):
@@ -334,10 +352,12 @@ def test_schedule_command_forks_and_finishes_at_once(scheduler, log):
     assert set(fork.get_requirements()) == set()
     group = SequentialCommandGroup(fork, Probe("B", log, finish_after=1))
     group.schedule()
-    scheduler.run()
     assert forked.is_scheduled()
+    assert log == ["A.init"]
+    scheduler.run()  # the fork finishes, B initializes
+    scheduler.run()  # B finishes; A runs on
     assert not group.is_scheduled()
-    assert log[:1] == ["A.init"]
+    assert forked.is_scheduled()
 
 
 def test_proxy_runs_the_command_separately_and_waits_for_it(scheduler, log):
@@ -400,5 +420,7 @@ def test_wait_command_in_a_sequence(scheduler, sim_clock, log):
         scheduler.run()
     assert log == []
     sim_clock.advance(0.25)  # 1.0 s after the start
+    scheduler.run()
+    assert log == ["A.init"]
     scheduler.run()
     assert log == ["A.init", "A.exec", "A.end(False)"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 from hypothesis import given
@@ -314,3 +315,31 @@ def test_nan_rejected(bad: float) -> None:
     ):
         with pytest.raises(ValueError):
             make()
+
+
+def test_bad_components_name_themselves():
+    from robotlib.errors import InputError
+
+    cases = [
+        (lambda: Translation2d("a", 1), "Translation2d: x must be a finite number, got 'a'"),
+        (lambda: Pose2d(0, 0, "x"), "Pose2d: heading must be a finite number"),
+        (lambda: Pose2d(math.nan), "Pose2d: x must be a finite number, got nan"),
+        (lambda: Translation2d(1, 2).rotate_by(0.5), "expected a Rotation2d, got 0.5"),
+        (lambda: Pose2d().transform_by(Twist2d()), "expected a Transform2d or Pose2d"),
+        (lambda: ChassisSpeeds(0, "fast"), "ChassisSpeeds: vy must be a finite number"),
+        (lambda: Twist2d(0, 0, math.inf), "Twist2d: dtheta must be a finite number"),
+    ]
+    for make, message in cases:
+        with pytest.raises(InputError, match=re.escape(message)):
+            make()
+
+
+def test_twists_and_speeds_are_values_not_tuples():
+    assert Twist2d(1, 0, 0) + Twist2d(1, 2, 0) == Twist2d(2, 2, 0)
+    assert ChassisSpeeds(1, 2, 3) - ChassisSpeeds(1, 1, 1) == ChassisSpeeds(0, 1, 2)
+    assert ChassisSpeeds(1, 2, 3) != Twist2d(1, 2, 3)
+    assert ChassisSpeeds(1, 2, 3) != (1, 2, 3)
+    assert 2 * Twist2d(1, 2, 3) == Twist2d(2, 4, 6)
+    vx, vy, omega = ChassisSpeeds(1, 2, 3)
+    assert (vx, vy, omega) == (1.0, 2.0, 3.0)
+    assert len({ChassisSpeeds(1, 2, 3), ChassisSpeeds(1, 2, 3)}) == 1

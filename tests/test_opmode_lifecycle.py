@@ -253,3 +253,91 @@ def test_timed_commands_read_the_runners_simulated_clock():
     assert result.reason == FINISHED
     assert ended[0] == pytest.approx(1.0, abs=0.011)
     assert result.wall_time < 2.0  # ran on the simulated clock, not by sleeping
+
+
+def test_iterative_opmode_telemetry_is_sent_after_each_loop_without_update():
+    class Reports(OpMode):
+        time_limit = 0.03
+
+        def loop(self):
+            self.telemetry.add_data("speed", "%.1f m/s", 1.25)  # FTC SDK style
+
+    result = run(Reports())
+    assert result.log.rows[-1]["telemetry.speed"] == "1.2 m/s"
+
+
+def test_forgetting_super_init_is_a_clear_error():
+    class NoSuper(OpMode):
+        def __init__(self):
+            self.speed = 1.0
+
+    with pytest.raises(OpModeError, match=r"NoSuper.__init__ must call super\(\).__init__\(\)"):
+        run(NoSuper())
+
+
+def test_commands_scheduled_in_initialize_start_at_start_not_during_init():
+    started: list[float] = []
+
+    class Waits(CommandOpMode):
+        time_limit = 5.0
+
+        def initialize(self):
+            self.schedule(WaitCommand(1.0).and_then(InstantCommand(
+                lambda: (started.append(self.time_since_start), self.request_op_mode_stop()))))
+
+    run(Waits(), init_time=3.0)  # three seconds waiting in init do not count
+    assert started[0] == pytest.approx(1.0, abs=0.021)
+
+
+def test_subsystems_built_before_init_keep_running():
+    from robotlib.command import Subsystem
+
+    periodic: list[float] = []
+
+    class Lift(Subsystem):
+        def periodic(self):
+            periodic.append(1.0)
+
+    class UsesLift(CommandOpMode):
+        time_limit = 0.05
+
+    opmode = UsesLift()
+    run(opmode, setup=lambda backend: Lift())
+    assert len(periodic) == 5
+
+
+def test_sys_exit_in_user_code_still_runs_the_stop_phase():
+    class Exits(Recorder):
+        def loop(self):
+            raise SystemExit(3)
+
+    opmode = Exits()
+    result = run(opmode)
+    assert result.reason == ERROR
+    assert isinstance(result.error, SystemExit)
+    assert opmode.calls[-1][0] == "stop"
+    assert FakeBackend.instances[0].closed
+
+
+def test_a_command_scheduled_from_end_at_stop_is_not_left_running():
+    log: list[str] = []
+
+    class Spawns(CommandOpMode):
+        time_limit = 0.02
+
+        def initialize(self):
+            self.spinner = Tracked(log)
+            self.schedule(WaitCommand(100.0).finally_do(lambda i: self.spinner.schedule()))
+
+    run(Spawns())
+    assert "initialize" not in log  # the spinner never started during shutdown
+
+
+def test_linear_sleep_rejects_bad_durations():
+    class BadSleep(LinearOpMode):
+        def run_opmode(self):
+            self.wait_for_start()
+            self.sleep(float("nan"))
+
+    result = run(BadSleep())
+    assert "sleep: seconds must be a finite number >= 0, got nan" in str(result.error)

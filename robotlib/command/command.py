@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Self
 
 from robotlib.command._instance import current_scheduler
 from robotlib.command.subsystem import Subsystem
-from robotlib.errors import CommandError
+from robotlib.errors import CommandError, InputError
 
 if TYPE_CHECKING:
     from robotlib.clock import Clock
@@ -247,16 +247,31 @@ class Command:
         return ProxyCommand(self)
 
     def finally_do(self, action: Callable[[bool], object]) -> Command:
-        """This command; after its ``end(interrupted)``, ``action(interrupted)`` is called."""
+        """This command; after its ``end(interrupted)``, ``action(interrupted)`` is called.
+
+        ``action`` must take the argument ``interrupted`` (as in commands2): a callable that
+        cannot (``lambda: ...``) raises ``InputError`` now. For a callable without arguments
+        use ``handle_interrupt``, or ``finally_do(lambda interrupted: fn())``.
+        """
         from robotlib.command.decorators import FinallyCommand
 
         return FinallyCommand(self, action)
 
     def handle_interrupt(self, action: Callable[[], object]) -> Command:
-        """This command; ``action()`` is called after it ends, but only if it was interrupted."""
-        from robotlib.command.decorators import FinallyCommand
+        """This command; ``action()`` is called after it ends, but only if it was interrupted.
+
+        ``action`` takes no argument (as in commands2); one that needs an argument raises
+        ``InputError`` now.
+        """
+        from robotlib.command.decorators import FinallyCommand, _accepts
 
         _check_callable(action, "handle_interrupt")
+        if not _accepts(action, 0):
+            raise InputError(
+                f"{self!r}.handle_interrupt: the action {action!r} must take no argument (it "
+                "runs only when the command is interrupted); for the interrupted flag use "
+                "finally_do(lambda interrupted: ...)"
+            )
 
         def on_end(interrupted: bool) -> None:
             if interrupted:

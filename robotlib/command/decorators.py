@@ -8,18 +8,33 @@ finished by itself, ``end(True)`` if the timeout or condition stopped it.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 
 from robotlib.clock import Clock
 from robotlib.command._time import check_clock, check_seconds, has_elapsed, resolve_clock
 from robotlib.command.command import Command, InterruptionBehavior
 from robotlib.command.wrapper import WrapperCommand
-from robotlib.errors import CommandError
+from robotlib.errors import CommandError, InputError
 
 
 def _check_callable(fn: object, what: str) -> None:
     if not callable(fn):
         raise CommandError(f"{what}: expected a callable, got {fn!r}")
+
+
+def _accepts(fn: Callable[..., object], count: int) -> bool:
+    """False if ``fn`` cannot be called with ``count`` positional arguments; True if it can or
+    its signature is unknown (some builtins)."""
+    try:
+        signature = inspect.signature(fn)
+    except (TypeError, ValueError):
+        return True
+    try:
+        signature.bind(*(None,) * count)
+    except TypeError:
+        return False
+    return True
 
 
 class TimeoutCommand(WrapperCommand):
@@ -129,10 +144,22 @@ class SkipIfCommand(WrapperCommand):
 
 
 class FinallyCommand(WrapperCommand):
-    """``command.finally_do(action)``: ``action(interrupted)`` runs after the wrapped ``end``."""
+    """``command.finally_do(action)``: ``action(interrupted)`` runs after the wrapped ``end``.
+
+    As in commands2, ``action`` takes one argument, ``interrupted``; one that cannot be called
+    so (``lambda: ...``) raises ``InputError`` here, naming the command, rather than a
+    ``TypeError`` when the command ends.
+    """
 
     def __init__(self, command: Command, action: Callable[[bool], object]) -> None:
         _check_callable(action, f"{command!r}.finally_do")
+        if not _accepts(action, 1):
+            raise InputError(
+                f"{command!r}.finally_do: the action {action!r} must take one argument, "
+                "interrupted; wrap a callable without arguments as "
+                "finally_do(lambda interrupted: fn()), or use handle_interrupt(fn) to run it only "
+                "when the command is interrupted"
+            )
         super().__init__(command)
         self._action = action
 

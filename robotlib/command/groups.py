@@ -3,7 +3,10 @@
 Rules shared by every group: it requires the union of its members' requirements; it runs when
 disabled only if every member does; it is ``CANCEL_SELF`` if any member is (``CANCEL_INCOMING``
 only if all are). Members become composed: each may belong to one composition only and cannot
-be scheduled on its own. Members cannot be added while the group is running.
+be scheduled on its own. Members cannot be added (``add_commands``, ``IllegalCommandUse``) once
+the group is scheduled or running, or once it is itself part of a composition (wrapped by a
+decorator such as ``with_timeout`` or a member of another group): the composition has already
+taken the group's requirements and flags.
 """
 
 from __future__ import annotations
@@ -27,16 +30,25 @@ class _CommandGroup(Command):
 
     def _compose(self, commands: tuple[Command, ...], parallel: bool) -> None:
         name = self.get_name()
-        if self._running:
+        scheduler = CommandScheduler.get_instance()
+        if self._running or scheduler.is_scheduled(self):
             raise IllegalCommandUse(
-                f"{name}: commands cannot be added while the group is running", group=self
+                f"{name}: commands cannot be added while the group is scheduled or running",
+                group=self,
+            )
+        if scheduler.is_composed(self):
+            raise IllegalCommandUse(
+                f"{name}: commands cannot be added to a group that is part of a composition (a "
+                "group or decorator), which has already taken its requirements; add them before "
+                "composing it",
+                group=self,
             )
         for command in commands:
             if not isinstance(command, Command):
                 raise CommandError(f"{name}: expected Command members, got {command!r}")
         if parallel:
             self._check_disjoint(commands)
-        CommandScheduler.get_instance().register_composed_commands(*commands)
+        scheduler.register_composed_commands(*commands)
         for command in commands:
             self.add_requirements(*command.get_requirements())
             self._runs_when_disabled = self._runs_when_disabled and command.runs_when_disabled()
@@ -80,9 +92,12 @@ class _CommandGroup(Command):
 class SequentialCommandGroup(_CommandGroup):
     """Runs its members one after another; finishes when the last one has finished.
 
-    When a member finishes, the next one is initialized and executed in the same loop, so a
-    chain of instant commands completes within one ``run()``. If the group is interrupted only
-    the member running at the time gets ``end(True)``; later members never start.
+    As in commands2 2024: in the loop where a member finishes it gets ``end(False)`` and the next
+    member is initialized; that one first executes in the following loop. So each member takes
+    at least one loop: a chain of N instant commands needs N ``run()`` calls (the first member
+    initializes when the group is scheduled). If the group is interrupted only the member
+    running at the time (possibly one just initialized) gets ``end(True)``; later members never
+    start.
     """
 
     def __init__(self, *commands: Command) -> None:
@@ -95,7 +110,7 @@ class SequentialCommandGroup(_CommandGroup):
         return self._commands
 
     def add_commands(self, *commands: Command) -> None:
-        """Append members (not while the group is running)."""
+        """Append members (not once the group is scheduled, running or composed)."""
         self._compose(commands, parallel=False)
         self._commands.extend(commands)
 
@@ -107,13 +122,13 @@ class SequentialCommandGroup(_CommandGroup):
             self._commands[0].initialize()
 
     def execute(self) -> None:
-        """Execute the current member; on its finish, move straight on to the next."""
+        """Execute the current member; if it finished, end it and initialize the next one."""
         commands = self._commands
-        while self._index < len(commands):
-            current = commands[self._index]
-            current.execute()
-            if not current.is_finished():
-                return
+        if not 0 <= self._index < len(commands):
+            return
+        current = commands[self._index]
+        current.execute()
+        if current.is_finished():
             current.end(False)
             self._index += 1
             if self._index < len(commands):
@@ -148,7 +163,7 @@ class ParallelCommandGroup(_CommandGroup):
         return list(self._commands)
 
     def add_commands(self, *commands: Command) -> None:
-        """Add members (not while the group is running)."""
+        """Add members (not once the group is scheduled, running or composed)."""
         self._compose(commands, parallel=True)
         for command in commands:
             self._commands[command] = False
@@ -204,7 +219,7 @@ class ParallelRaceGroup(_CommandGroup):
         return self._commands
 
     def add_commands(self, *commands: Command) -> None:
-        """Add members (not while the group is running)."""
+        """Add members (not once the group is scheduled, running or composed)."""
         self._compose(commands, parallel=True)
         self._commands.extend(commands)
 

@@ -6,20 +6,23 @@ from collections.abc import Callable
 
 from robotlib.command.command import Command
 from robotlib.command.scheduler import CommandScheduler
-from robotlib.errors import CommandError
+from robotlib.errors import CommandError, IllegalCommandUse
 
 
 class ScheduleCommand(Command):
     """Schedules ``commands`` when it starts and finishes at once; they run on their own.
 
     It requires nothing, and does not end or wait for the commands it scheduled. Runs while
-    disabled.
+    disabled. A command that belongs to a composition cannot be scheduled on its own, so it is
+    refused here (``IllegalCommandUse``).
     """
 
     def __init__(self, *commands: Command) -> None:
+        scheduler = CommandScheduler.get_instance()
         for command in commands:
             if not isinstance(command, Command):
                 raise CommandError(f"ScheduleCommand: expected Commands, got {command!r}")
+            scheduler._require_not_composed(command, "scheduled by a ScheduleCommand")
         self._to_schedule = commands
 
     def initialize(self) -> None:
@@ -41,11 +44,19 @@ class ProxyCommand(Command):
     ``command`` is a command or a zero-argument callable returning one (called at each start).
     The proxy requires nothing: the proxied command takes its requirements when it is scheduled,
     so a group containing a proxy does not hold them. Interrupting the proxy cancels the proxied
-    command. Runs while disabled.
+    command. Runs while disabled. A command that belongs to a composition is refused
+    (``IllegalCommandUse``): it cannot be scheduled on its own.
     """
 
     def __init__(self, command: Command | Callable[[], Command]) -> None:
         if isinstance(command, Command):
+            if CommandScheduler.get_instance().is_composed(command):
+                raise IllegalCommandUse(
+                    f"Command {command.get_name()!r} is part of a composition (a group or "
+                    "decorator) and cannot be proxied: a proxy schedules it on its own; proxy "
+                    "the composition instead",
+                    command=command,
+                )
             target = command
             self._supplier: Callable[[], Command] = lambda: target
             self.set_name(f"Proxy({command.get_name()})")

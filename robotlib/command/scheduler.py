@@ -2,13 +2,21 @@
 
 One instance per opmode: ``CommandScheduler.get_instance()`` returns it and
 ``CommandScheduler.reset_instance()`` replaces it with a fresh one, forgetting every command,
-subsystem, default command, composition, trigger binding and hook of the old one.
+subsystem, default command, composition, trigger binding and hook of the old one. At opmode stop
+the opmode layer calls ``shutdown()`` first, which ends every running command and refuses new
+ones, then ``reset_instance()``.
 
 Re-entrancy: ``schedule`` and ``cancel`` called from inside a command's ``initialize``,
 ``execute`` or ``end`` (or from a hook) are queued and carried out, in order, as soon as the
 scheduler operation in progress is complete; during ``run()`` that is right after every scheduled
 command has executed, before default commands are scheduled. Nothing recurses, and a command's
 ``end`` is called exactly once per ``initialize``.
+
+Exceptions: an exception raised by a command or hook propagates out of the scheduler operation
+(``run``, ``schedule``, ``cancel``, ...) that called it, and the requests queued so far in that
+operation are dropped, never carried out later. ``cancel`` (with several commands),
+``cancel_all``, ``disable`` and ``shutdown`` end every command they are given even if an
+``end()`` raises, then re-raise the first exception (later ones are added to it as notes).
 """
 
 from __future__ import annotations
@@ -77,6 +85,7 @@ class CommandScheduler:
         self._default_loop = EventLoop()
         self._active_loop = self._default_loop
         self._enabled = True
+        self._shut_down = False
         self._simulation = False
         self._depth = 0
         self._in_run = False
@@ -100,9 +109,38 @@ class CommandScheduler:
     def reset_instance(cls) -> None:
         """Forget the current scheduler and everything it knew; the next use creates a new one.
 
-        Running commands are dropped without ``end()``: call ``cancel_all()`` first to end them.
+        Running commands are dropped without ``end()``. At opmode stop, ``CommandOpMode`` and
+        the runner call ``shutdown()`` on the instance first, so that every command ends.
         """
         cls._instance = None
+
+    def shutdown(self) -> None:
+        """Stop this scheduler for good (opmode stop): end every command, accept no new ones.
+
+        From the call on, ``schedule`` ignores every command, also ones scheduled from inside
+        the ``end()`` being called now (for example by a ``finally_do`` action) or by triggers
+        and default commands in a later ``run()``. Every scheduled command is then ended with
+        ``end(True)`` and the interrupt hooks, whatever its interruption behaviour, each even if
+        an earlier ``end()`` raises; the first exception is re-raised once all have ended.
+        Queued requests are dropped. ``run()`` still calls subsystems' ``periodic()``; use
+        ``reset_instance()`` for a fresh scheduler. Calling it again does nothing more.
+
+        Raises ``CommandError`` if called from inside a command, a hook or ``run()``.
+        """
+        if self._in_run or self._depth:
+            raise CommandError(
+                "CommandScheduler.shutdown() called from inside a command, hook or run()"
+            )
+        self._shut_down = True
+        self._pending.clear()
+        try:
+            self._operate(self._cancel_each, tuple(self._scheduled))
+        finally:
+            self._pending.clear()
+
+    def is_shut_down(self) -> bool:
+        """True once ``shutdown()`` has been called."""
+        return self._shut_down
 
     # --------------------------------------------------------------------------------- clock
 
@@ -128,7 +166,8 @@ class CommandScheduler:
         self._enabled = True
 
     def disable(self) -> None:
-        """Run only commands with ``runs_when_disabled()``; cancel the others now."""
+        """Run only commands with ``runs_when_disabled()``; cancel the others now (as
+        ``cancel``: each is ended even if an earlier ``end()`` raises)."""
         self._enabled = False
         self.cancel(*[c for c in self._scheduled if not c.runs_when_disabled()])
 
@@ -166,23 +205,21 @@ class CommandScheduler:
             self._in_run = False
 
     def _run_commands(self) -> None:
-        self._depth += 1
-        try:
-            enabled = self._enabled
-            for command in tuple(self._scheduled):
-                if command not in self._scheduled:
-                    continue
-                if not enabled and not command.runs_when_disabled():
-                    self._end(command, True, None)
-                    continue
-                command.execute()
-                for hook in self._execute_hooks:
-                    hook(command)
-                if command.is_finished():
-                    self._end(command, False, None)
-        finally:
-            self._depth -= 1
-        self._drain()
+        self._operate(self._execute_all)
+
+    def _execute_all(self) -> None:
+        enabled = self._enabled
+        for command in tuple(self._scheduled):
+            if command not in self._scheduled:
+                continue
+            if not enabled and not command.runs_when_disabled():
+                self._end(command, True, None)
+                continue
+            command.execute()
+            for hook in self._execute_hooks:
+                hook(command)
+            if command.is_finished():
+                self._end(command, False, None)
 
     # -------------------------------------------------------------------------- scheduling
 
@@ -190,30 +227,39 @@ class CommandScheduler:
         """Schedule each command (see the class docstring for requirements and disabling).
 
         Already-scheduled commands are left alone. A command that conflicts with a running
-        ``CANCEL_INCOMING`` command is not scheduled. Raises ``IllegalCommandUse`` for a command
-        that belongs to a composition.
+        ``CANCEL_INCOMING`` command is not scheduled. After ``shutdown()`` nothing is scheduled.
+        Raises ``IllegalCommandUse`` for a command that belongs to a composition.
         """
         for command in commands:
             self._check_command(command, "schedule")
             self._require_not_composed(command, "scheduled on its own")
+        if self._shut_down:
+            return
         for command in commands:
             if self._depth:
                 self._pending.append((_SCHEDULE, command, None))
             else:
-                self._guarded(self._schedule_now, command, None)
+                self._operate(self._schedule_now, command, None)
 
     def cancel(self, *commands: Command) -> None:
-        """Cancel each scheduled command (``end(True)``); unscheduled ones are ignored."""
+        """Cancel each scheduled command (``end(True)``); unscheduled ones are ignored.
+
+        Each is ended even if an earlier one's ``end()`` raises; the first exception is then
+        re-raised. From inside a command the cancels are queued like any request.
+        """
         for command in commands:
             self._check_command(command, "cancel")
-        for command in commands:
-            if self._depth:
-                self._pending.append((_CANCEL, command, None))
-            else:
-                self._guarded(self._cancel_now, command, None)
+        if self._depth:
+            self._pending.extend((_CANCEL, command, None) for command in commands)
+        else:
+            self._operate(self._cancel_each, commands)
 
     def cancel_all(self) -> None:
-        """Cancel every scheduled command."""
+        """Cancel every scheduled command, as ``cancel``: all are ended even if one raises.
+
+        Commands that their ``end()`` schedules are scheduled afterwards (use ``shutdown()`` at
+        opmode stop to prevent that).
+        """
         self.cancel(*tuple(self._scheduled))
 
     def is_scheduled(self, *commands: Command) -> bool:
@@ -241,40 +287,70 @@ class CommandScheduler:
         if type(command).__hash__ is None:
             raise CommandError(_unhashable(command))
 
-    def _guarded(
-        self, fn: Callable[[Command, Command | None], None], command: Command, other: Command | None
-    ) -> None:
+    def _operate(self, fn: Callable[..., None], *args: object) -> None:
+        """Run ``fn(*args)`` as the outermost scheduler operation, then carry out the requests
+        it queued; if anything raises, the queue is dropped and the exception propagates."""
         self._depth += 1
+        failed = True
         try:
-            fn(command, other)
+            fn(*args)
+            failed = False
         finally:
             self._depth -= 1
-        if not self._depth:
-            self._drain()
+            if failed:
+                self._pending.clear()
+        self._drain()
+
+    def _cancel_each(self, commands: tuple[Command, ...]) -> None:
+        """End each scheduled one of ``commands`` interrupted, whatever the others' ``end()``
+        raise; then re-raise the first exception, the later ones noted on it."""
+        first: BaseException | None = None
+        for command in commands:
+            if command not in self._scheduled:
+                continue
+            try:
+                self._end(command, True, None)
+            except BaseException as exc:  # even KeyboardInterrupt: the rest must still end
+                if first is None:
+                    first = exc
+                elif exc is not first:
+                    first.add_note(
+                        f"then ending {command.get_name()!r} also raised "
+                        f"{type(exc).__name__}: {exc}"
+                    )
+        if first is not None:
+            raise first
 
     def _drain(self) -> None:
         pending = self._pending
         done = 0
-        while pending:
-            done += 1
-            if done > _MAX_DEFERRED:
-                recent = [c.get_name() for _, c, _ in list(pending)[-4:]]
+        failed = True
+        try:
+            while pending:
+                done += 1
+                if done > _MAX_DEFERRED:
+                    recent = [c.get_name() for _, c, _ in list(pending)[-4:]]
+                    raise CommandError(
+                        f"runaway scheduling: more than {_MAX_DEFERRED} schedule/cancel requests "
+                        f"made from inside commands in one step (latest: {', '.join(recent)}); "
+                        "commands keep scheduling or cancelling each other"
+                    )
+                op, command, other = pending.popleft()
+                self._depth += 1
+                try:
+                    if op is _SCHEDULE:
+                        if self._shut_down:
+                            continue
+                        self._require_not_composed(command, "scheduled on its own")
+                        self._schedule_now(command, None)
+                    else:
+                        self._cancel_now(command, other)
+                finally:
+                    self._depth -= 1
+            failed = False
+        finally:
+            if failed:
                 pending.clear()
-                raise CommandError(
-                    f"runaway scheduling: more than {_MAX_DEFERRED} schedule/cancel requests made "
-                    f"from inside commands in one step (latest: {', '.join(recent)}); commands "
-                    "keep scheduling or cancelling each other"
-                )
-            op, command, other = pending.popleft()
-            self._depth += 1
-            try:
-                if op is _SCHEDULE:
-                    self._require_not_composed(command, "scheduled on its own")
-                    self._schedule_now(command, None)
-                else:
-                    self._cancel_now(command, other)
-            finally:
-                self._depth -= 1
 
     def _schedule_now(self, command: Command, _unused: Command | None) -> None:
         if command in self._scheduled:

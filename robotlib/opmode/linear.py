@@ -17,11 +17,12 @@ the opmode thread); it derives from ``BaseException`` so ``except Exception`` do
 
 from __future__ import annotations
 
+import math
 import sys
 import threading
 from types import TracebackType
 
-from robotlib.errors import OpModeError
+from robotlib.errors import InputError, OpModeError
 from robotlib.opmode.opmode import OpMode
 
 
@@ -54,7 +55,12 @@ class LinearOpMode(OpMode):
         self._sync()
 
     def sleep(self, seconds: float) -> None:
-        """Let loops pass until ``seconds`` have passed on the clock."""
+        """Let loops pass until ``seconds`` (>= 0) have passed on the clock."""
+        if isinstance(seconds, bool) or not isinstance(seconds, int | float) or not (
+            math.isfinite(seconds) and seconds >= 0.0
+        ):
+            raise InputError(f"{self.name}.sleep: seconds must be a finite number >= 0, "
+                             f"got {seconds!r}")
         deadline = self.clock.now() + seconds
         while self.clock.now() < deadline - 1e-9:
             self._sync()

@@ -39,6 +39,9 @@ def load_module(path: Path):
     sys.modules[module_name] = module
     try:
         spec.loader.exec_module(module)
+    except Exception as error:
+        sys.modules.pop(module_name, None)
+        raise OpModeError(f"{path}: importing it raised {type(error).__name__}: {error}") from error
     except BaseException:
         sys.modules.pop(module_name, None)
         raise
@@ -58,7 +61,7 @@ def find_opmodes(path: str | Path) -> list[type[OpMode]]:
         and value not in _BASE_CLASSES
         and value.__module__ == module.__name__
     ]
-    return sorted(found, key=lambda cls: inspect.getsourcelines(cls)[1])
+    return found  # a module's namespace keeps definition order
 
 
 def load_opmode_class(spec: str) -> type[OpMode]:
@@ -78,6 +81,14 @@ def load_opmode_class(spec: str) -> type[OpMode]:
         problem = "defines no opmode class" if not found else "defines several opmodes"
         raise OpModeError(f"{path}: {problem}; choose one with {path}:ClassName (found: {names})")
     return found[0]
+
+
+def create_opmode(cls: type[OpMode]) -> OpMode:
+    """An instance of ``cls``; an exception from its constructor is an ``OpModeError``."""
+    try:
+        return cls()
+    except Exception as error:
+        raise OpModeError(f"{cls.__name__}() raised {type(error).__name__}: {error}") from error
 
 
 def opmode_kind(cls: type[OpMode]) -> str:

@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, ClassVar
 
 from robotlib.clock import Clock, SimClock
+from robotlib.errors import OpModeError
 from robotlib.geometry import Translation2d
 from robotlib.hardware.hardware_map import HardwareMap
 from robotlib.opmode.gamepad import Gamepad
@@ -98,6 +99,10 @@ class OpMode:
         gamepad2: Gamepad | None = None,
     ) -> None:
         """Give the opmode its clock, devices and telemetry; the runner calls this before init."""
+        if "_stop_requested" not in self.__dict__:
+            raise OpModeError(
+                f"{self.name}.__init__ must call super().__init__() before anything else"
+            )
         self.clock = clock
         self.hardware_map = hardware_map
         self.telemetry = telemetry
@@ -110,25 +115,36 @@ class OpMode:
         """True when the opmode has ended by itself (the runner stops looping)."""
         return self._stop_requested
 
+    # Each phase: the user's method, then, as the FTC SDK does for iterative opmodes, the
+    # telemetry items it added are sent (users may also call ``telemetry.update()`` themselves).
     def run_init(self) -> None:
         """The init phase (runner)."""
         self._runtime_origin = self.clock.now()
         self.init()
+        self._send_telemetry()
 
     def run_init_loop(self) -> None:
         """One loop of the init phase (runner)."""
         self.init_loop()
+        self._send_telemetry()
 
     def run_start(self) -> None:
         """The start (runner)."""
         self._start_time = self.clock.now()
         self.start()
+        self._send_telemetry()
 
     def run_loop(self) -> None:
         """One loop of the run phase (runner)."""
         self.loop()
+        self._send_telemetry()
 
     def run_stop(self) -> None:
         """The stop phase (runner); runs once whatever ended the run."""
         self._stop_requested = True
         self.stop()
+        self._send_telemetry()
+
+    def _send_telemetry(self) -> None:
+        if self.telemetry.has_pending:
+            self.telemetry.update()

@@ -12,6 +12,7 @@ import sys
 from typing import Any, TextIO
 
 from robotlib.clock import Clock, MonotonicClock
+from robotlib.errors import InputError
 
 #: The FTC Driver Station's default transmission interval (s).
 DEFAULT_INTERVAL = 0.25
@@ -40,12 +41,27 @@ class Telemetry:
         #: How many frames have been printed.
         self.frames_printed = 0
 
-    def add_data(self, caption: str, value: Any, fmt: str | None = None) -> Telemetry:
-        """Add ``caption: value`` to the frame; ``fmt`` is a format spec such as ``".2f"``."""
-        if fmt is not None:
-            value = format(value, fmt)
+    def add_data(self, caption: str, value: Any, *args: Any, fmt: str | None = None) -> Telemetry:
+        """Add ``caption: value`` to the frame.
+
+        ``fmt`` is a Python format spec (``add_data("x", 1.234, fmt=".2f")``); as in the FTC SDK,
+        a printf-style format followed by its arguments works too
+        (``add_data("x", "%.2f", 1.234)``).
+        """
+        try:
+            if args:
+                value = value % args
+            if fmt is not None:
+                value = format(value, fmt)
+        except (TypeError, ValueError) as error:
+            raise InputError(f"telemetry {caption!r}: cannot format {value!r}: {error}") from None
         self._items.append((str(caption), value))
         return self
+
+    @property
+    def has_pending(self) -> bool:
+        """True when items were added since the last ``update()``."""
+        return bool(self._items or self._lines)
 
     def add_line(self, text: str = "") -> Telemetry:
         """Add a free line of text to the frame."""
