@@ -7,11 +7,16 @@ backend: sim
 
 devices:
   # Drive motors: max_velocity is the top wheel speed in rad/s (312 rpm = 32.7 rad/s).
+  # The right motor is mounted mirrored, so it turns backwards for a positive raw command:
+  # inverted: true corrects that (the simulator mounts right-side drive motors mirrored).
   left: {type: motor, max_velocity: 32.7}
   right: {type: motor, max_velocity: 32.7, inverted: true}
-  # Dead wheels: 24 mm radius, 2000 ticks per revolution.
+  # Dead wheels: 24 mm radius, 2000 ticks per revolution. odo_right is mounted backwards (it counts
+  # down when it rolls forward), which inverted: true corrects; sim: {reversed: true} tells the
+  # simulator about that mounting.
   odo_left: {type: encoder, ticks_per_rev: 2000, wheel_radius: 0.024}
-  odo_right: {type: encoder, ticks_per_rev: 2000, wheel_radius: 0.024, inverted: true}
+  odo_right: {type: encoder, ticks_per_rev: 2000, wheel_radius: 0.024, inverted: true,
+              sim: {reversed: true}}
   imu: {type: imu}
 
 drivebase:

@@ -5,7 +5,10 @@ loop_period: 0.01
 backend: sim
 
 devices:
-  # Drive motors: max_velocity is the top wheel speed in rad/s (312 rpm = 32.7 rad/s).
+  # Drive motors: max_velocity is the top wheel speed in rad/s (312 rpm = 32.7 rad/s). The right
+  # motors are mounted mirrored, so they turn backwards for a positive raw command; inverted: true
+  # corrects that. (The simulator mounts right-side drive motors mirrored too: sim: {reversed: ...}
+  # defaults to true for them.)
   fl: {type: motor, max_velocity: 32.7}
   fr: {type: motor, max_velocity: 32.7, inverted: true}
   bl: {type: motor, max_velocity: 32.7}
@@ -46,7 +49,8 @@ sim:
     battery_voltage: 12.0     # V
     current_limit: 9.2        # A per motor
   sensors:
-    slip: 0.002               # dead wheels: 0.2 % Gaussian slip per increment
+    slip: 0.002               # dead wheels: Gaussian slip, 0.2 % of the distance at 1 m (a random
+                              # walk: std 0.002 * sqrt(D * 1 m) after D m)
     noise: 0.00001            # m of reading noise per dead wheel
     track_width_error: 0.005  # the true dead-wheel track is 0.5 % wider than told
     perpendicular_offset_error: 0.005

@@ -7,8 +7,13 @@ into the plant, through its latency buffer). The hardware map holds a ``SimMotor
 ``SimEncoder`` per encoder and a ``SimImu`` per IMU of the robot config; settings come from the
 config's ``sim:`` section (``sim.settings``) or from a named preset (``from_preset``).
 
+Each device is mounted as its ``sim: {reversed: ...}`` says (``sim.settings``: the right-side drive
+motors are mirrored by default), independently of the config's ``inverted`` flags, so a wrong
+``inverted`` shows in the simulator as it would on the robot.
+
 Ground truth is the plant's pose; ``log_values()`` gives it as ``true_x``, ``true_y`` (m) and
-``true_heading`` (rad, wrapped), and ``trace`` keeps ``(t, x, y, heading)`` of every read.
+``true_heading`` (rad, wrapped), which the runner logs every loop. With ``sim: {trace: true}``
+``trace`` also keeps ``(t, x, y, heading)`` of every read (off by default: it duplicates the log).
 """
 
 from __future__ import annotations
@@ -29,7 +34,13 @@ from sim.encoder import SimEncoder
 from sim.imu import SimImu
 from sim.motor import SimMotor
 from sim.presets import build_plant
-from sim.settings import SimSettings, preset_settings, read_settings, wheel_index
+from sim.settings import (
+    MIRRORED_ROLES,
+    SimSettings,
+    preset_settings,
+    read_settings,
+    wheel_index,
+)
 
 if TYPE_CHECKING:
     from robotlib.clock import Clock
@@ -62,8 +73,14 @@ class SimBackend(Backend):
             rng = random.Random(f"{settings.seed}:{device.name}")
             if device.type == "motor":
                 role = roles.get(device.name)
+                mounting = settings.motors.get(device.name)
+                reversed_ = (
+                    mounting.reversed if mounting is not None else role in MIRRORED_ROLES
+                )
                 if role is None:
-                    motor = SimMotor(device.name, device.max_velocity, device.inverted)
+                    motor = SimMotor(
+                        device.name, device.max_velocity, device.inverted, reversed=reversed_
+                    )
                     motor.advance_to(start_time)
                     self._free_motors.append(motor)
                 else:
@@ -72,6 +89,7 @@ class SimBackend(Backend):
                         device.name,
                         device.max_velocity,
                         device.inverted,
+                        reversed=reversed_,
                         plant=self.plant,
                         wheel=index,
                     )
@@ -85,6 +103,7 @@ class SimBackend(Backend):
                     device.wheel_radius,
                     device.inverted,
                     mount=encoder_settings.mount,
+                    reversed=encoder_settings.reversed,
                     slip=encoder_settings.slip,
                     noise=encoder_settings.noise,
                     rng=rng,

@@ -5,17 +5,26 @@ rolling direction in rad from +x). It rolls the travel of its contact point alon
 ``(vx - omega * y, vy + omega * x) . (cos direction, sin direction)`` integrated over time, which
 the plant's robot-frame odometer gives exactly.
 
-Errors, each optional: ``slip`` multiplies every increment (one per sensor update, i.e. per control
-loop or disturbance boundary) by ``1 + slip * N(0, 1)``; ``noise`` (m) adds Gaussian noise to each
-reading without accumulating; the count is the continuous measured travel rounded to whole ticks at
-each reading, so quantisation never accumulates either. A lifted wheel measures nothing.
-As with motors, ``inverted`` is taken to describe the mounting: the raw count runs backwards.
+Errors, each optional: ``slip`` (m per sqrt(m), i.e. a fraction of the distance at 1 m) makes the
+measured travel a random walk in distance: every increment (one per sensor update, i.e. per control
+loop or disturbance boundary) gets a Gaussian error of standard deviation
+``slip * sqrt(|increment| * 1 m)``, so after a wheel has rolled ``D`` metres its error has standard
+deviation ``slip * sqrt(D * 1 m)`` (``slip`` = 0.002: 0.2 % at 1 m, 6.3 mm after 10 m), whatever the
+loop period. ``noise`` (m) adds Gaussian noise to each reading without accumulating; the count is
+the continuous measured travel rounded to whole ticks at each reading, so quantisation never
+accumulates either. A lifted wheel measures nothing.
+
+Mounting and sign: ``reversed`` is the physical fact (the encoder is mounted so that it counts down
+when its wheel rolls along ``direction``): the raw count is ``(-1 if reversed else 1) * travel / (m
+per tick)``. The config's ``inverted`` flag is the software's correction and is applied on top by
+``Encoder``, so an encoder reads forward travel as positive only when ``inverted == reversed``.
 """
 
 from __future__ import annotations
 
 import math
 import random
+from math import sqrt
 from typing import NamedTuple
 
 from robotlib.hardware.devices import Encoder
@@ -41,32 +50,36 @@ class SimEncoder(Encoder):
         inverted: bool = False,
         *,
         mount: DeadWheelMount,
+        reversed: bool = False,
         slip: float = 0.0,
         noise: float = 0.0,
         rng: random.Random | None = None,
     ) -> None:
         super().__init__(name, ticks_per_rev, wheel_radius, inverted)
         self.mount = mount
+        self.reversed = bool(reversed)
         self.slip = float(slip)
         self.noise = float(noise)
         self.lifted = False
         self.rng = rng or random.Random(0)
         c, s = math.cos(mount.direction), math.sin(mount.direction)
         self._coefficients = (c, s, mount.x * s - mount.y * c)
-        self._ticks_per_metre = 1.0 / self.distance_per_tick
+        # Raw ticks per metre of travel along ``direction``: negative when mounted reversed.
+        self._ticks_per_metre = (-1.0 if reversed else 1.0) / self.distance_per_tick
         self.true_travel = 0.0
         self.measured_travel = 0.0
         self._raw = 0
 
     def roll(self, dx: float, dy: float, dtheta: float) -> None:
-        """Roll by a robot-frame odometer increment (m, m, rad), with slip, unless lifted."""
+        """Roll by a robot-frame odometer increment (m, m, rad), with slip, unless lifted: the
+        slip error of an increment ``d`` has standard deviation ``slip * sqrt(|d| * 1 m)``."""
         if self.lifted:
             return
         cx, cy, cw = self._coefficients
         increment = cx * dx + cy * dy + cw * dtheta
         self.true_travel += increment
-        if self.slip:
-            increment *= 1.0 + self.slip * self.rng.gauss(0.0, 1.0)
+        if self.slip and increment:
+            increment += self.slip * sqrt(abs(increment)) * self.rng.gauss(0.0, 1.0)
         self.measured_travel += increment
 
     def sample(self) -> None:
@@ -74,8 +87,7 @@ class SimEncoder(Encoder):
         travel = self.measured_travel
         if self.noise:
             travel += self.noise * self.rng.gauss(0.0, 1.0)
-        ticks = round(travel * self._ticks_per_metre)
-        self._raw = -ticks if self.inverted else ticks
+        self._raw = round(travel * self._ticks_per_metre)
 
     def _raw_ticks(self) -> int:
         return self._raw

@@ -6,7 +6,13 @@ command as a first-order lag, ``tau`` = 80 ms by default). A velocity command as
 speed (rad/s); a power command ``p`` for ``p * max_velocity``.
 
 The chassis twist is the least-squares forward kinematics of the gripping wheels' speeds, so a
-wheel that loses grip simply stops contributing. Each step integrates the wheel speeds exactly
+wheel that loses grip simply stops contributing. When the gripping wheels leave the twist
+underdetermined (a differential drive on one wheel, a mecanum drive on two) it is the twist of
+least kinetic energy ``1/2 v^T M v``, ``M = diag(mass, mass, moment_of_inertia)``, that fits them:
+the motion their impulse gives the chassis, as the physics plant has it from rest. A differential
+robot driven by its right wheel alone thus turns CCW about the point ``2 I / (m T)`` left of its
+centre (``T`` the track width): 0.19 m for the default 12 kg, 0.45 m square footprint, about where
+the slipping left wheel is. Each step integrates the wheel speeds exactly
 (``alpha = 1 - exp(-h / tau)``) and moves the pose by the SE(2) exponential of the step's mean
 twist: with the ideal plant a constant command traces an exact arc.
 """
@@ -21,10 +27,15 @@ from robotlib.hardware.devices import ControlMode
 from sim.kinematics import WheelJacobian
 from sim.plant import Plant, WheelCommand
 
+#: Mass (kg) and moment of inertia (kg m^2) of the default robot: 12 kg, a 0.45 m square.
+DEFAULT_MASS = 12.0
+DEFAULT_MOMENT_OF_INERTIA = DEFAULT_MASS * (0.45**2 + 0.45**2) / 12.0
+
 
 class KinematicPlant(Plant):
     """Wheels tracking their commands with time constant ``time_constant`` (s, 0 = instant);
-    integration steps are at most ``substep`` s (only matters when ``time_constant > 0``)."""
+    integration steps are at most ``substep`` s (only matters when ``time_constant > 0``).
+    ``mass`` (kg) and ``moment_of_inertia`` (kg m^2) only weight the grip-loss kinematics."""
 
     def __init__(
         self,
@@ -34,10 +45,15 @@ class KinematicPlant(Plant):
         *,
         time_constant: float = 0.0,
         substep: float = 0.01,
+        mass: float = DEFAULT_MASS,
+        moment_of_inertia: float = DEFAULT_MOMENT_OF_INERTIA,
         latency_loops: int = 0,
         start: Pose2d | None = None,
         time: float = 0.0,
     ) -> None:
+        for name, value in (("mass", mass), ("moment_of_inertia", moment_of_inertia)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be > 0, got {value!r}")
         if not (math.isfinite(time_constant) and time_constant >= 0.0):
             raise ValueError(f"time_constant must be >= 0 s, got {time_constant!r}")
         if not (math.isfinite(substep) and substep > 0.0):
@@ -53,7 +69,8 @@ class KinematicPlant(Plant):
         self.time_constant = float(time_constant)
         self.substep = float(substep) if time_constant > 0.0 else math.inf
         self._targets = [0.0] * self._n
-        self._forward = jacobian.forward(tuple(self.gripping))
+        self._mass_diagonal = (float(mass), float(mass), float(moment_of_inertia))
+        self._forward = jacobian.forward(tuple(self.gripping), self._mass_diagonal)
         self._step_h = -1.0
         self._alpha = 1.0
         self._mean = 1.0
@@ -70,7 +87,7 @@ class KinematicPlant(Plant):
         self._update_velocity(self._wheel_velocities)
 
     def _grip_changed(self, wheel: int) -> None:
-        self._forward = self.jacobian.forward(tuple(self.gripping))
+        self._forward = self.jacobian.forward(tuple(self.gripping), self._mass_diagonal)
         self._update_velocity(self._wheel_velocities)
 
     def _update_velocity(self, speeds: Sequence[float]) -> None:

@@ -64,14 +64,24 @@ class WheelJacobian:
         """Each wheel's linear speed (m/s) for robot-frame speeds (m/s, m/s, rad/s)."""
         return [jx * vx + jy * vy + jw * omega for jx, jy, jw in self.rows]
 
-    def forward(self, gripping: tuple[bool, ...]) -> tuple[Row, ...]:
-        """The least-squares inverse over the gripping wheels: three rows (vx, vy, omega), each a
+    def forward(
+        self,
+        gripping: tuple[bool, ...],
+        mass: tuple[float, float, float] | None = None,
+    ) -> tuple[Row, ...]:
+        """The forward kinematics over the gripping wheels: three rows (vx, vy, omega), each a
         weight per wheel (zero for wheels that do not grip), so that ``speeds = rows . linear``.
 
-        With every wheel gripping this is the usual forward kinematics; with too few wheels left
-        it is the minimum-norm solution. Cached per mask.
+        The twist is the least-squares fit to the gripping wheels' linear speeds; among the twists
+        that fit equally well (too few wheels grip to fix all three) it is the one of least kinetic
+        energy ``1/2 v^T M v`` with ``M = diag(mass)`` (kg, kg, kg m^2): the motion the gripping
+        wheels' impulse gives a free chassis, so the result does not mix metres and radians.
+        ``mass=None`` weights the three components equally (only sensible when enough wheels
+        grip, where the weighting makes no difference). With every wheel gripping this is the
+        usual forward kinematics. Cached per mask and mass.
         """
-        cached = self._pinv_cache.get(gripping)
+        key = (gripping, mass)
+        cached = self._pinv_cache.get(key)
         if cached is not None:
             return cached
         matrix = np.array(self.rows, dtype=float)
@@ -79,8 +89,15 @@ class WheelJacobian:
         columns = [0, 1, 2] if self.holonomic else [0, 2]
         pinv = np.zeros((3, len(self.rows)))
         if mask.any():
-            pinv[np.ix_(columns, range(len(self.rows)))] = np.linalg.pinv(matrix[:, columns] * mask)
+            if mass is None:
+                scale = np.ones(len(columns))
+            else:
+                scale = 1.0 / np.sqrt(np.array(mass, dtype=float)[columns])
+            # v = S pinv(J S) s with S = M^(-1/2): least squares in the wheel speeds, least
+            # kinetic energy in the null space.
+            weighted = np.linalg.pinv(matrix[:, columns] * mask * scale[None, :])
+            pinv[np.ix_(columns, range(len(self.rows)))] = scale[:, None] * weighted
             pinv[:, ~mask[:, 0].astype(bool)] = 0.0
         result = tuple(tuple(float(v) for v in row) for row in pinv)
-        self._pinv_cache[gripping] = result
+        self._pinv_cache[key] = result
         return result

@@ -17,12 +17,12 @@ Integration. In the common case (every wheel gripping, every motor under velocit
 its linear range) each chassis axis is stepped exactly (``sim.exact_axis``), one step per control
 loop, holding only the Coriolis and friction terms over the step. Otherwise (power commands,
 voltage saturation, current limit, grip loss, friction bringing an axis to rest) the plant takes
-fixed sub-steps of at most ``substep`` s, each in three parts: the Coriolis rotation by
-Crank-Nicolson (energy-exact); the motor torques implicitly in the wheel speeds (backward Euler on
-each motor's local affine torque-speed line: stable at any step, never adds energy); then the
-friction impulse, which can stop the motion but never reverse it. A wheel that loses grip leaves
-the mass matrix and spins on its own; when it grips again, wheel and chassis share momentum (a
-plastic contact). There is no randomness: the plant is deterministic.
+fixed sub-steps of at most ``substep`` s (itself at most ``MAX_SUBSTEP``), each in three parts: the
+Coriolis rotation by Crank-Nicolson (energy-exact); the motor torques implicitly in the wheel
+speeds (backward Euler on each motor's local affine torque-speed line: stable at any step, never
+adds energy); then the friction impulse, which can stop the motion but never reverse it. A wheel
+that loses grip leaves the mass matrix and spins on its own; when it grips again, wheel and
+chassis share momentum (a plastic contact). There is no randomness: the plant is deterministic.
 """
 
 from __future__ import annotations
@@ -41,6 +41,11 @@ from sim.plant import Plant, WheelCommand
 GRAVITY = 9.80665
 #: Longest exact step (s); the steps only approximate the Coriolis and friction terms.
 EXACT_MAX_STEP = 0.02
+#: Longest sub-step (s). Each sub-step picks every motor's regime (linear velocity loop, voltage
+#: saturation, current limit) from its start state; much longer sub-steps than the chassis time
+#: constants (about 10 ms in rotation for an FTC robot) make that choice flip from one sub-step to
+#: the next (chatter) instead of following the motion.
+MAX_SUBSTEP = 0.005
 
 
 @dataclass(frozen=True)
@@ -105,8 +110,8 @@ class PhysicsPlant(Plant):
             start=start,
             time=time,
         )
-        if not (math.isfinite(substep) and substep > 0.0):
-            raise ValueError(f"substep must be > 0 s, got {substep!r}")
+        if not (math.isfinite(substep) and 0.0 < substep <= MAX_SUBSTEP):
+            raise ValueError(f"substep must be > 0 and <= {MAX_SUBSTEP} s, got {substep!r}")
         if len(motors) != self._n or len(gains) != self._n:
             raise ValueError(f"need {self._n} motors and gains, got {len(motors)}, {len(gains)}")
         p = parameters

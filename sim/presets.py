@@ -2,9 +2,10 @@
 
 - ``ideal``: wheels follow commands instantly, no latency; exact dead wheels.
 - ``realistic`` (courses.md): first-order wheel response, 80 ms time constant; one loop of latency
-  between a command being written and acting; dead wheels with Gaussian slip of 0.2 % of each
-  increment and the true track width and perpendicular offset 0.5 % larger than the odometry is
-  told (ticks and radius as the config says).
+  between a command being written and acting; dead wheels with Gaussian slip of 0.2 % of the
+  distance each wheel travels (a random walk: standard deviation 0.002 * sqrt(D * 1 m) after D m,
+  at any loop period) and the true track width and perpendicular offset 0.5 % larger than the
+  odometry is told (ticks and radius as the config says).
 - ``physics``: the force-level model (``PhysicsPlant``) with the realistic latency and sensors.
 
 From Python, without YAML::
@@ -19,12 +20,13 @@ import math
 from typing import Any
 
 from robotlib.config import MecanumConfig, RobotConfig
+from robotlib.errors import ConfigError
 from sim.kinematic_plant import KinematicPlant
 from sim.kinematics import WheelJacobian
 from sim.motor_model import REFERENCE_TORQUE_SPEED, DcMotor, VelocityGains
 from sim.physics_plant import GRAVITY, PhysicsParameters, PhysicsPlant
 from sim.plant import Plant
-from sim.settings import PRESETS, SimSettings, preset_settings
+from sim.settings import PRESETS, PhysicsSettings, SimSettings, preset_settings, substep_problem
 
 __all__ = ["PRESETS", "build_plant", "make_plant"]
 
@@ -37,10 +39,21 @@ def drive_max_velocities(config: RobotConfig) -> list[float]:
 
 
 def build_plant(settings: SimSettings, config: RobotConfig, *, time: float = 0.0) -> Plant:
-    """The plant ``settings`` describe, for ``config``'s drivebase, starting at ``time`` s."""
+    """The plant ``settings`` describe, for ``config``'s drivebase, starting at ``time`` s.
+
+    Settings no plant can be built from (a substep too long for the plant, a motor too weak for
+    the robot) are a ``ConfigError``, located at the YAML key when the settings came from a file.
+    """
     jacobian = WheelJacobian.for_config(config)
     radius = config.drivebase.wheel_radius
     max_velocities = drive_max_velocities(config)
+    physics = settings.physics
+    problem = substep_problem(settings.plant, settings.substep)
+    if problem:
+        raise ConfigError(f"sim.substep: {problem}")
+    inertia = physics.moment_of_inertia or (
+        physics.mass * (settings.robot_length**2 + settings.robot_width**2) / 12.0
+    )
     if settings.plant != "physics":
         return KinematicPlant(
             jacobian,
@@ -48,40 +61,19 @@ def build_plant(settings: SimSettings, config: RobotConfig, *, time: float = 0.0
             max_velocities,
             time_constant=settings.time_constant,
             substep=settings.substep,
+            mass=physics.mass,
+            moment_of_inertia=inertia,
             latency_loops=settings.latency_loops,
             start=settings.start,
             time=time,
         )
-    physics = settings.physics
     drivebase = config.drivebase
     if isinstance(drivebase, MecanumConfig):
         lever_arm = math.hypot(drivebase.wheelbase / 2.0, drivebase.track_width / 2.0)
     else:
         lever_arm = drivebase.track_width / 2.0
-    inertia = physics.moment_of_inertia or (
-        physics.mass * (settings.robot_length**2 + settings.robot_width**2) / 12.0
-    )
     m = physics.motor
-    # Rolling friction shared by the wheels when driving straight: the load on each motor.
-    load = physics.rolling_friction * physics.mass * GRAVITY * radius / len(max_velocities)
-    motors = []
-    for top_speed in max_velocities:
-        if m.free_speed is None:
-            motor = DcMotor.matching(
-                top_speed,
-                load,
-                physics.battery_voltage,
-                stall_torque=m.stall_torque,
-                stall_current=m.stall_current,
-                free_current=m.free_current,
-                nominal_voltage=m.nominal_voltage,
-            )
-        else:
-            stall_torque = m.stall_torque or REFERENCE_TORQUE_SPEED / top_speed
-            motor = DcMotor(
-                m.free_speed, stall_torque, m.stall_current, m.free_current, m.nominal_voltage
-            )
-        motors.append(motor)
+    motors = drive_motors(physics, radius, max_velocities)
     gains = []
     for motor in motors:
         default = VelocityGains.default_for(motor)
@@ -114,6 +106,57 @@ def build_plant(settings: SimSettings, config: RobotConfig, *, time: float = 0.0
         start=settings.start,
         time=time,
     )
+
+
+def drive_motors(
+    physics: PhysicsSettings, wheel_radius: float, max_velocities: list[float]
+) -> list[DcMotor]:
+    """One ``DcMotor`` per drive wheel from the ``sim.physics`` settings; a motor that cannot be
+    built (too weak to overcome the robot's rolling friction, say) is a ``ConfigError`` naming
+    the ``sim.physics.motor`` key (with file and line when the settings came from YAML)."""
+    m = physics.motor
+    # Rolling friction shared by the wheels when driving straight: the load on each motor.
+    load = physics.rolling_friction * physics.mass * GRAVITY * wheel_radius / len(max_velocities)
+    motors = []
+    for top_speed in max_velocities:
+        try:
+            if m.free_speed is None:
+                motor = DcMotor.matching(
+                    top_speed,
+                    load,
+                    physics.battery_voltage,
+                    stall_torque=m.stall_torque,
+                    stall_current=m.stall_current,
+                    free_current=m.free_current,
+                    nominal_voltage=m.nominal_voltage,
+                )
+            else:
+                stall_torque = m.stall_torque or REFERENCE_TORQUE_SPEED / top_speed
+                motor = DcMotor(
+                    m.free_speed, stall_torque, m.stall_current, m.free_current, m.nominal_voltage
+                )
+        except ValueError as error:
+            raise _motor_error(physics, wheel_radius, len(max_velocities), str(error)) from None
+        motors.append(motor)
+    return motors
+
+
+def _motor_error(
+    physics: PhysicsSettings, wheel_radius: float, wheels: int, problem: str
+) -> ConfigError:
+    """A ``ConfigError`` about the drive motors, at ``sim.physics.motor.stall_torque`` when the
+    file sets it (else at ``sim.physics.motor``), saying where the load comes from."""
+    message = (
+        f"impossible drive motor: {problem} (rolling friction: rolling_friction "
+        f"{physics.rolling_friction:g} x mass {physics.mass:g} kg x g x drivebase.wheel_radius "
+        f"{wheel_radius:g} m / {wheels} wheels); check sim.physics.motor.stall_torque and "
+        f"sim.physics.battery_voltage, and that the mass is in kg and the wheel radius in m"
+    )
+    section = physics.motor.section
+    if section is not None:
+        key = "stall_torque" if "stall_torque" in section else None
+        return section.error(key, message)
+    return ConfigError(f"sim.physics.motor: {message}")
 
 
 def make_plant(preset: str, config: RobotConfig, *, seed: int = 0, **overrides: Any) -> Plant:

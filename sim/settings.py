@@ -6,26 +6,36 @@ Layout (every key optional; defaults marked "preset" come from ``plant``, see ``
       plant: physics            # ideal | realistic | physics (default ideal)
       seed: 0                   # seeds every sensor's noise
       start: {x: 0.0, y: 0.0, heading: 0.0}   # m, m, rad: the true start pose
-      substep: 0.002            # s, longest integration step (preset)
+      substep: 0.002            # s, longest integration step (preset); at most 0.005 for the
+                                # physics plant (longer sub-steps make its per-sub-step choice of
+                                # motor regime chatter), at most 0.1 for ideal / realistic
       latency_loops: 1          # loops between a command being written and acting (preset)
       time_constant: 0.08       # s, wheel response of the ideal/realistic plants (preset)
       robot_length: 0.45        # m, footprint (default inertia, plots)
       robot_width: 0.45
-      trace: true               # keep (t, x, y, heading) of every read in SimBackend.trace
+      trace: false              # keep (t, x, y, heading) of every read in SimBackend.trace
+                                # (the run log has the true pose already: true_x, true_y, ...)
       physics:                  # used by plant: physics
         mass: 12.0              # kg
         moment_of_inertia: ...  # kg m^2, default mass * (length^2 + width^2) / 12
+                                # (mass and inertia also weight the ideal / realistic plants'
+                                # kinematics when wheels lose grip: least kinetic energy)
         wheel_inertia: 0.001    # kg m^2 per wheel, wheel plus reflected rotor
         rolling_friction: 0.05  # fraction of the robot's weight
         battery_voltage: 12.0   # V
         current_limit: 9.2      # A per motor, default the stall current
         motor: {free_speed: ..., stall_torque: ..., stall_current: 9.2, free_current: 0.25,
                 nominal_voltage: 12.0}   # at the wheel; free_speed defaults so that the loaded
-                                         # top speed is the motor's max_velocity
+                                         # top speed is the motor's max_velocity; a motor
+                                         # that cannot overcome the rolling friction is a
+                                         # ConfigError at sim.physics(.motor)
         velocity_loop: {kp: ..., ki: ..., kf: ...}   # V/(rad/s), V/rad, V/(rad/s)
         exact_steps: true       # exact per-loop steps while the velocity loops stay linear
       sensors:                  # all preset
-        slip: 0.002             # dead wheels: multiplicative noise per increment
+        slip: 0.002             # dead wheels: random walk in distance, m per sqrt(m): an
+                                # increment d errs by slip * sqrt(|d| * 1 m) (std), so after D m
+                                # the error's std is slip * sqrt(D * 1 m), 0.2 % at 1 m, at any
+                                # loop period
         noise: 0.0              # dead wheels: m per reading
         track_width_error: 0.005           # true / told - 1
         perpendicular_offset_error: 0.005  # true / told - 1
@@ -37,9 +47,16 @@ Layout (every key optional; defaults marked "preset" come from ``plant``, see ``
         - {time: 2.0, type: grip_loss, wheel: front_left, duration: 0.5}
         - {time: 3.0, type: lift, encoder: odo_perp, duration: 0.2}
 
-Per device, a ``sim:`` sub-mapping: encoders ``{x, y, direction, slip, noise}`` (a mount
+Per device, a ``sim:`` sub-mapping: encoders ``{x, y, direction, reversed, slip, noise}`` (a mount
 overrides the odometry-derived one; an encoder the odometry does not name needs ``x`` and ``y``),
-IMUs ``{drift, noise, rate_noise}``.
+motors ``{reversed}``, IMUs ``{drift, noise, rate_noise}``.
+
+``reversed`` is how the device is physically mounted, independent of the config's ``inverted``
+flag (the software's correction for it): a reversed motor turns its wheel backwards for a positive
+raw command, a reversed encoder counts down for travel along its ``direction``. It defaults to true
+for the right-side drive motors (roles ``front_right``, ``back_right``, ``right``: mounted mirrored,
+as on every real robot) and false for every other motor and every encoder. So a config drives
+straight in the simulator only if its ``inverted`` flags are right, as on the robot.
 """
 
 from __future__ import annotations
@@ -60,8 +77,13 @@ from robotlib.geometry import Pose2d
 from sim.disturbances import DISTURBANCE_TYPES, DeadWheelLift, Disturbance, GripLoss, Shove
 from sim.encoder import DeadWheelMount
 from sim.kinematics import WheelJacobian
+from sim.physics_plant import MAX_SUBSTEP as PHYSICS_MAX_SUBSTEP
 
 PRESETS = ("ideal", "realistic", "physics")
+#: Longest ``substep`` (s) each plant accepts.
+MAX_SUBSTEP = {"ideal": 0.1, "realistic": 0.1, "physics": PHYSICS_MAX_SUBSTEP}
+#: Drivebase roles whose motors are mounted mirrored, so ``reversed`` by default.
+MIRRORED_ROLES = ("front_right", "back_right", "right")
 
 
 @dataclass(frozen=True)
@@ -86,6 +108,8 @@ class MotorSettings:
     stall_current: float = 9.2
     free_current: float = 0.25
     nominal_voltage: float = 12.0
+    #: The ``sim.physics.motor`` YAML section these came from, for error messages; None from Python.
+    section: Section | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -103,15 +127,25 @@ class PhysicsSettings:
     ki: float | None = None
     kf: float | None = None
     exact_steps: bool = True
+    #: The ``sim.physics`` YAML section these came from, for error messages; None from Python.
+    section: Section | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
 class EncoderSettings:
-    """One dead wheel: where it is and how it errs."""
+    """One dead wheel: where it is, whether it is mounted reversed, and how it errs."""
 
     mount: DeadWheelMount
     slip: float
     noise: float
+    reversed: bool = False
+
+
+@dataclass(frozen=True)
+class MotorDeviceSettings:
+    """One motor's mounting: ``reversed`` turns its wheel backwards for a positive raw command."""
+
+    reversed: bool
 
 
 @dataclass(frozen=True)
@@ -141,6 +175,7 @@ class SimSettings:
     sensors: SensorSettings
     encoders: Mapping[str, EncoderSettings]
     imus: Mapping[str, ImuSettings]
+    motors: Mapping[str, MotorDeviceSettings] = field(default_factory=dict)
     disturbances: tuple[Disturbance, ...] = ()
 
 
@@ -177,6 +212,19 @@ def check_preset(preset: str) -> str:
     return preset
 
 
+def substep_problem(preset: str, substep: float) -> str | None:
+    """Why ``substep`` s is not allowed for plant ``preset``, or None when it is."""
+    cap = MAX_SUBSTEP[preset]
+    if not (math.isfinite(substep) and 0.0 < substep <= cap):
+        reason = (
+            " (longer sub-steps make its per-sub-step choice of motor regime chatter)"
+            if preset == "physics"
+            else ""
+        )
+        return f"must be > 0 and <= {cap:g} s for the {preset} plant{reason}, got {substep:g}"
+    return None
+
+
 def preset_settings(
     preset: str,
     config: RobotConfig,
@@ -206,17 +254,21 @@ def preset_settings(
         time_constant=defaults["time_constant"],
         robot_length=0.45,
         robot_width=0.45,
-        trace=True,
+        trace=False,
         physics=physics,
         sensors=sensors,
         encoders={},
         imus={},
     )
     settings = replace(settings, **rest)
+    problem = substep_problem(preset, settings.substep)
+    if problem:
+        raise ConfigError(f"sim.substep: {problem}")
     return replace(
         settings,
         encoders=_read_encoders(config, settings.sensors),
         imus=_read_imus(config, settings.sensors),
+        motors=_read_motors(config),
     )
 
 
@@ -240,20 +292,25 @@ def read_settings(
     length = section.float("robot_length", 0.45, positive=True)
     width = section.float("robot_width", 0.45, positive=True)
     sensors = _read_sensors(section.section("sensors", required=False), defaults["sensors"])
+    substep = section.float("substep", defaults["substep"])
+    problem = substep_problem(preset, substep)
+    if problem:
+        raise section.error("substep", problem)
     settings = SimSettings(
         plant=preset,
         seed=file_seed if seed is None else seed,
         start=start,
-        substep=section.float("substep", defaults["substep"], positive=True, max=0.1),
+        substep=substep,
         latency_loops=section.int("latency_loops", defaults["latency_loops"], min=0, max=100),
         time_constant=section.float("time_constant", defaults["time_constant"], min=0.0, max=10.0),
         robot_length=length,
         robot_width=width,
-        trace=section.bool("trace", True),
-        physics=_read_physics(section.section("physics", required=False)),
+        trace=section.bool("trace", False),
+        physics=_read_physics(_subsection(section, "physics")),
         sensors=sensors,
         encoders=_read_encoders(config, sensors),
         imus=_read_imus(config, sensors),
+        motors=_read_motors(config),
         disturbances=tuple(
             read_disturbance(d, config) for d in section.sections("disturbances", required=False)
         ),
@@ -277,9 +334,17 @@ def _optional(section: Section, key: str, **limits: Any) -> float | None:
     return section.float(key, None, **limits) if key in section else section.raw(key, None)
 
 
+def _subsection(section: Section, key: str) -> Section:
+    """``section.section(key, required=False)``, located at the line of ``key`` itself (not of
+    the mapping's first entry), for errors about the sub-section as a whole."""
+    sub = section.section(key, required=False)
+    sub.line = section.line_of(key)
+    return sub
+
+
 def _read_physics(section: Section) -> PhysicsSettings:
     base = PhysicsSettings()
-    motor_section = section.section("motor", required=False)
+    motor_section = _subsection(section, "motor")
     motor = MotorSettings(
         free_speed=_optional(motor_section, "free_speed", positive=True),
         stall_torque=_optional(motor_section, "stall_torque", positive=True),
@@ -288,6 +353,7 @@ def _read_physics(section: Section) -> PhysicsSettings:
         nominal_voltage=motor_section.float(
             "nominal_voltage", base.motor.nominal_voltage, positive=True
         ),
+        section=motor_section,
     )
     if motor.free_current >= motor.stall_current:
         raise motor_section.error("free_current", "must be below stall_current")
@@ -304,6 +370,7 @@ def _read_physics(section: Section) -> PhysicsSettings:
         current_limit=_optional(section, "current_limit", positive=True),
         motor=motor,
         exact_steps=section.bool("exact_steps", base.exact_steps),
+        section=section,
         **gains,
     )
     section.check_keys()
@@ -349,6 +416,7 @@ def _read_encoders(config: RobotConfig, sensors: SensorSettings) -> dict[str, En
             mount=mount,
             slip=section.float("slip", sensors.slip, min=0.0),
             noise=section.float("noise", sensors.noise, min=0.0),
+            reversed=section.bool("reversed", False),
         )
         section.check_keys()
     return result
@@ -364,8 +432,20 @@ def _read_imus(config: RobotConfig, sensors: SensorSettings) -> dict[str, ImuSet
             rate_noise=section.float("rate_noise", sensors.imu_rate_noise, min=0.0),
         )
         section.check_keys()
+    return result
+
+
+def _read_motors(config: RobotConfig) -> dict[str, MotorDeviceSettings]:
+    """Each motor's mounting: ``sim: {reversed: ...}``, by default reversed for the mirrored
+    right-side drive motors (``MIRRORED_ROLES``)."""
+    mirrored = {name for role, name in config.drivebase.motors.items() if role in MIRRORED_ROLES}
+    result = {}
     for device in config.devices_of_type("motor"):
-        device.section.section("sim", required=False).check_keys()
+        section = device.section.section("sim", required=False)
+        result[device.name] = MotorDeviceSettings(
+            reversed=section.bool("reversed", device.name in mirrored)
+        )
+        section.check_keys()
     return result
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from robotlib.clock import SimClock
-from robotlib.config import load_robot_config
+from robotlib.config import load_robot_config, robot_config_from_string
 from robotlib.geometry import Pose2d
 from robotlib.hardware import Encoder, Imu, Motor, create_backend
 from sim.backend import SimBackend
@@ -50,7 +50,22 @@ def test_mecanum_example_drives_forward(preset):
     assert left == pytest.approx(pose.x, rel=0.01)
     assert set(backend.log_values()) == {"true_x", "true_y", "true_heading"}
     assert backend.log_values()["true_x"] == pose.x
-    assert len(backend.trace) == 201 and backend.trace[-1][1] == pose.x
+    assert backend.trace == []  # off by default: the run log has the true pose already
+
+
+def test_trace_keeps_every_read_when_asked():
+    text = (EXAMPLES / "mecanum.yaml").read_text()
+    text = text.replace("  seed: 1\n", "  seed: 1\n  trace: true\n")
+    config = robot_config_from_string(text)
+    from_file = SimBackend(config, SimClock())
+    from_python = SimBackend.from_preset(config, SimClock(), "ideal", trace=True)
+    for backend in (from_file, from_python):
+        assert backend.settings.trace
+        clock = backend.clock
+        run(backend, clock, 0.5, {name: 20.0 for name in ("fl", "fr", "bl", "br")})
+        pose = backend.ground_truth()
+        assert len(backend.trace) == 51
+        assert backend.trace[-1] == (clock.now(), pose.x, pose.y, backend.plant.wrapped_heading)
 
 
 def test_differential_example_turns_on_the_spot_and_drives_an_arc():
@@ -65,7 +80,8 @@ def test_differential_example_turns_on_the_spot_and_drives_an_arc():
     assert pose.translation.norm() < 1e-9
     imu = backend.hardware_map.get(Imu, "imu")
     assert imu.heading == pytest.approx(pose.heading, abs=0.01)
-    # the inverted right dead wheel reads forward travel as positive
+    # the right dead wheel, mounted backwards (sim: {reversed: true}) and inverted to correct it,
+    # reads forward travel as positive
     run(backend, clock, 1.0, {"left": 15.0, "right": 15.0})
     right = backend.hardware_map.get(Encoder, "odo_right")
     assert right.distance > 0.4
@@ -105,7 +121,7 @@ def test_start_pose_reset_and_set_pose():
     assert backend.ground_truth() == Pose2d()
     assert backend.hardware_map.get(Encoder, "odo_left").ticks == ticks
     backend.reset(Pose2d(2.0, 2.0, 0.0))
-    assert backend.plant.velocity == (0.0, 0.0, 0.0)
+    assert tuple(backend.plant.velocity) == (0.0, 0.0, 0.0)
 
 
 def test_read_uses_the_commands_latched_at_the_last_write():
@@ -131,8 +147,6 @@ def test_free_motor_spins_unloaded():
             "  imu: {type: imu}", "  imu: {type: imu}\n  intake: {type: motor, max_velocity: 50.0}"
         )
     )
-    from robotlib.config import robot_config_from_string
-
     clock = SimClock()
     backend = SimBackend.from_preset(robot_config_from_string(text), clock, "ideal")
     intake = backend.hardware_map.get(Motor, "intake")

@@ -12,6 +12,7 @@ from robotlib.config import load_robot_config, robot_config_from_string
 from robotlib.errors import ConfigError
 from robotlib.geometry import Pose2d
 from sim.backend import SimBackend
+from sim.presets import make_plant
 from sim.settings import read_settings
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -127,3 +128,83 @@ def test_mounting_errors_make_the_true_dead_wheels_wider_than_told():
     lines = [line for line in MECANUM.splitlines() if "_error:" not in line]
     ideal = read_settings(robot_config_from_string("\n".join(lines)), plant="ideal")
     assert ideal.encoders["odo_left"].mount.y == 0.15
+
+
+def test_motor_too_weak_for_the_robot_names_the_stall_torque_key():
+    text = MECANUM.replace("    mass: 12.0 ", "    motor: {stall_torque: 0.01}\n    mass: 12.0 ")
+    message = settings_error(text)
+    assert message.startswith(
+        f"mecanum.yaml:{line_of(text, 'stall_torque: 0.01')}: sim.physics.motor.stall_torque: "
+    ), message
+    assert "cannot overcome a load" in message
+
+
+def test_unit_slip_making_the_motors_too_weak_is_a_config_error_at_the_physics_section():
+    text = MECANUM.replace("    mass: 12.0 ", "    mass: 12000")  # grams, not kg
+    message = settings_error(text)
+    assert message.startswith(
+        f"mecanum.yaml:{line_of(text, '  physics:')}: sim.physics.motor: "
+    ), message
+    assert "cannot overcome a load of 70.6 N m" in message
+    assert "mass 12000 kg" in message and "drivebase.wheel_radius 0.048 m" in message
+    # the kinematic plants do not model motors: the same file runs on them
+    SimBackend.from_preset(robot_config_from_string(text), SimClock(), "ideal")
+    # from Python there is no line to name, but still a ConfigError naming the key
+    with pytest.raises(ConfigError, match=r"^sim\.physics\.motor: .*70\.6 N m"):
+        make_plant("physics", robot_config_from_string(MECANUM), mass=12000.0)
+
+
+@pytest.mark.parametrize(
+    ("plant", "substep", "ok"),
+    [
+        ("physics", 0.005, True),
+        ("physics", 0.006, False),
+        ("physics", 0.0, False),
+        ("realistic", 0.05, True),
+        ("realistic", 0.2, False),
+        ("ideal", 0.1, True),
+    ],
+)
+def test_substep_is_capped_per_plant(plant, substep, ok):
+    text = MECANUM.replace("plant: physics", f"plant: {plant}").replace(
+        "  seed: 1\n", f"  seed: 1\n  substep: {substep}\n"
+    )
+    if ok:
+        SimBackend(robot_config_from_string(text), SimClock())
+        return
+    message = settings_error(text)
+    assert message.startswith(f"mecanum.yaml:{line_of(text, 'substep:')}: sim.substep: "), message
+    assert f"for the {plant} plant" in message
+
+
+def test_substep_is_checked_against_the_plant_actually_run():
+    text = MECANUM.replace("plant: physics", "plant: realistic").replace(
+        "  seed: 1\n", "  seed: 1\n  substep: 0.02\n"
+    )
+    config = robot_config_from_string(text, "mecanum.yaml")
+    assert read_settings(config).substep == 0.02
+    with pytest.raises(ConfigError, match=r"mecanum\.yaml:\d+: sim\.substep: .*<= 0\.005"):
+        read_settings(config, plant="physics")
+    with pytest.raises(ConfigError, match="substep"):
+        make_plant("physics", config, substep=0.02)
+
+
+def test_devices_are_mounted_as_on_a_robot_unless_told():
+    settings = read_settings(load_robot_config(EXAMPLES / "mecanum.yaml"))
+    assert {name: m.reversed for name, m in settings.motors.items()} == {
+        "fl": False,
+        "fr": True,
+        "bl": False,
+        "br": True,
+    }
+    assert not any(e.reversed for e in settings.encoders.values())
+    differential = read_settings(load_robot_config(EXAMPLES / "differential.yaml"))
+    assert differential.motors["right"].reversed and not differential.motors["left"].reversed
+    assert differential.encoders["odo_right"].reversed
+    text = MECANUM.replace(
+        "  fl: {type: motor, max_velocity: 32.7}",
+        "  fl: {type: motor, max_velocity: 32.7, sim: {reversed: yes please}}",
+    )
+    message = settings_error(text)
+    line = line_of(text, "yes please")
+    assert message.startswith(f"mecanum.yaml:{line}: devices.fl.sim.reversed"), message

@@ -190,3 +190,28 @@ def test_sim_kinematics_agree_with_robotlib_drivebase():
         assert WheelJacobian.mecanum(0.36, 0.30).wheel_speeds(*speeds) == pytest.approx(expected)
         expected = list(differential.to_wheel_speeds(ChassisSpeeds(*speeds)))
         assert WheelJacobian.differential(0.36).wheel_speeds(*speeds) == pytest.approx(expected)
+
+
+@pytest.mark.parametrize(("slipping", "turn"), [("left", 1.0), ("right", -1.0)])
+def test_differential_on_one_wheel_turns_in_the_ideal_plant_as_in_the_physics_plant(
+    slipping, turn
+):
+    """One wheel of a differential robot loses grip; both are commanded forward from rest. The
+    gripping wheel's push turns the robot toward the slipping side about the point 2 I / (m T)
+    from its centre (least kinetic energy; near the slipping wheel), in both plants."""
+    config = load_robot_config(EXAMPLES / "differential.yaml")
+    turns = {}
+    for preset in ("ideal", "physics"):
+        plant = make_plant(preset, config, latency_loops=0)
+        plant.set_grip(0 if slipping == "left" else 1, False)
+        for _ in range(50):
+            plant.set_wheel_commands([WheelCommand(VELOCITY, 10.0)] * 2)
+            plant.step(0.01)
+        turns[preset] = plant.pose.heading
+        if preset == "ideal":
+            # I / m of the default 0.45 m square footprint, T = 0.36 m
+            pivot = 2.0 * (0.45**2 + 0.45**2) / 12.0 / 0.36
+            assert plant.velocity.vx / plant.velocity.omega == pytest.approx(turn * pivot)
+    print(f"{slipping} wheel slipping, 0.5 s: turns {turns}")
+    assert turns["ideal"] * turn > 0.3 and turns["physics"] * turn > 0.3
+    assert turns["ideal"] / turns["physics"] == pytest.approx(1.0, rel=0.3)

@@ -10,6 +10,7 @@ from robotlib.config import load_robot_config
 from robotlib.geometry import ChassisSpeeds
 from robotlib.hardware.devices import ControlMode
 from sim.kinematics import WheelJacobian
+from sim.physics_plant import MAX_SUBSTEP
 from sim.plant import WheelCommand
 from sim.presets import make_plant
 
@@ -92,6 +93,40 @@ def test_energy_is_kept_while_coasting_without_friction_or_motors(mecanum):
     assert math.hypot(plant.velocity.vx, plant.velocity.vy) == pytest.approx(math.hypot(0.6, 0.3))
 
 
+@pytest.mark.parametrize("lifted", [None, 0], ids=["all-wheels", "one-wheel-lifted"])
+def test_a_spinning_robot_coasts_along_a_straight_line(mecanum, lifted):
+    """Newton in the field frame: with no forces (no friction, motors that can do nothing) and
+    next to no wheel inertia, the centre keeps its field velocity while the robot spins, so its
+    robot-frame velocity turns at -omega. A Coriolis term of the wrong sign would turn it at
+    +omega and curl the path into a 0.22 m circle; either sign keeps the energy. With a wheel
+    lifted the mass matrix is not isotropic, which takes the general Coriolis solve."""
+    plant = make_plant(
+        "physics",
+        mecanum,
+        latency_loops=0,
+        rolling_friction=0.0,
+        current_limit=1e-12,
+        wheel_inertia=1e-9,
+    )
+    if lifted is not None:
+        plant.set_grip(lifted, False)
+        assert not plant._isotropic
+    plant.set_velocity(ChassisSpeeds(0.6, -0.3, 1.5))  # heading 0: field velocity (0.6, -0.3)
+    ux, uy = 0.6, -0.3
+    speed = math.hypot(ux, uy)
+    for k in range(1, 201):
+        plant.step(0.01)
+        pose = plant.pose
+        cross = (pose.y * ux - pose.x * uy) / speed
+        assert abs(cross) < 1e-5, (k, cross)
+        along = (pose.x * ux + pose.y * uy) / speed
+        assert along == pytest.approx(speed * plant.time, abs=1e-5)
+    assert plant.pose.heading == pytest.approx(3.0)
+    c, s = math.cos(plant.pose.heading), math.sin(plant.pose.heading)
+    vx, vy = plant.velocity.vx, plant.velocity.vy
+    assert (c * vx - s * vy, s * vx + c * vy) == pytest.approx((ux, uy), abs=1e-5)
+
+
 def test_friction_stops_a_coasting_robot_and_holds_it(mecanum):
     plant = make_plant("physics", mecanum, latency_loops=0)
     plant.set_wheel_commands(chassis_command(mecanum, 1.0, 0.0, 0.0))
@@ -100,7 +135,7 @@ def test_friction_stops_a_coasting_robot_and_holds_it(mecanum):
     plant.step(3.0)
     rest = plant.pose
     plant.step(1.0)
-    assert plant.velocity == (0.0, 0.0, 0.0)
+    assert tuple(plant.velocity) == (0.0, 0.0, 0.0)
     assert plant.pose == rest
 
 
@@ -165,3 +200,19 @@ def test_exact_steps_match_fine_sub_steps(mecanum):
     assert exact_error < 2e-4
     assert exact_error < coarse_error
     assert plants["exact"].pose.rotation.is_close(fine.rotation, 1e-4)
+
+
+def test_sub_steps_at_the_cap_do_not_chatter_at_the_battery_limit(mecanum):
+    """Just under the loaded top speed (32.7 rad/s) the velocity loop asks for about the whole
+    battery, so each sub-step chooses between the linear and the saturated regime. At the
+    longest sub-step allowed the wheel speed still settles monotonically; at 10 ms it would
+    flip regimes every sub-step and the speed would saw up and down by ~0.02 rad/s."""
+    plant = make_plant("physics", mecanum, latency_loops=0, exact_steps=False, substep=MAX_SUBSTEP)
+    speeds = []
+    for _ in range(round(2.0 / MAX_SUBSTEP)):
+        plant.set_wheel_commands([WheelCommand(VELOCITY, 32.4)] * 4)
+        plant.step(MAX_SUBSTEP)
+        speeds.append(plant.wheel_velocities[0])
+    changes = [b - a for a, b in zip(speeds, speeds[1:], strict=False)]
+    assert all(change >= -1e-12 for change in changes)
+    assert speeds[-1] == pytest.approx(32.4, rel=1e-6)

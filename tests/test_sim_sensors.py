@@ -1,4 +1,4 @@
-"""Simulated sensors: tick quantisation, inversion, seeded noise, IMU drift."""
+"""Simulated sensors: tick quantisation, mounting and inversion, slip, seeded noise, IMU drift."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from robotlib.clock import SimClock
-from robotlib.config import load_robot_config
+from robotlib.config import load_robot_config, robot_config_from_string
 from robotlib.hardware import Encoder, Imu, Motor
 from sim.backend import SimBackend
 from sim.encoder import DeadWheelMount, SimEncoder
@@ -17,6 +17,7 @@ from sim.imu import SimImu
 from sim.motor import SimMotor
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+MECANUM = (EXAMPLES / "mecanum.yaml").read_text()
 
 
 def encoder(**kwargs) -> SimEncoder:
@@ -51,40 +52,168 @@ def test_dead_wheel_measures_its_contact_point_along_its_direction():
     assert perp.true_travel == pytest.approx(0.3 - 0.1)
 
 
-def test_inverted_encoder_counts_backwards_raw_but_reads_forward():
-    wheel = encoder(inverted=True)
+@pytest.mark.parametrize(
+    ("reversed_", "inverted", "raw", "ticks"),
+    [
+        (False, False, 10, 10),
+        (True, True, -10, 10),
+        (True, False, -10, -10),
+        (False, True, 10, -10),
+    ],
+)
+def test_encoder_counts_by_its_mounting_and_inverted_corrects_the_reading(
+    reversed_, inverted, raw, ticks
+):
+    wheel = encoder(reversed=reversed_, inverted=inverted)
     wheel.roll(0.010, 0.0, 0.0)
     wheel.sample()
-    assert wheel._raw_ticks() == -10
-    assert wheel.ticks == 10
+    assert wheel._raw_ticks() == raw
+    assert wheel.ticks == ticks
+    assert wheel.distance == pytest.approx(ticks * 0.001)
 
 
-def test_inverted_motor_turns_its_wheel_against_the_raw_command():
-    motor = SimMotor("m", 30.0, inverted=True)
+@pytest.mark.parametrize(
+    ("reversed_", "inverted", "wheel_speed"),
+    [(False, False, 10.0), (True, True, 10.0), (True, False, -10.0), (False, True, -10.0)],
+)
+def test_motor_turns_its_wheel_by_its_mounting_and_inverted_corrects_it(
+    reversed_, inverted, wheel_speed
+):
+    motor = SimMotor("m", 30.0, inverted=inverted, reversed=reversed_)
     motor.set_velocity(10.0)
-    assert motor.wheel_command.value == 10.0  # the physical wheel
+    assert motor.wheel_command.value == wheel_speed  # the physical wheel
     motor.advance_to(0.0)
     motor.advance_to(0.5)
+    # the motor's own encoder sees the wheel through the same mounting and inversion
     assert motor.position == pytest.approx(5.0)
     assert motor.velocity == pytest.approx(10.0)
-    assert motor._raw_velocity() == pytest.approx(-10.0)
+    assert motor._raw_velocity() == pytest.approx(-10.0 if inverted else 10.0)
+
+
+def drive_all_wheels(text: str, speed: float = 10.0, seconds: float = 1.0) -> SimBackend:
+    """An ideal-plant backend for config ``text`` after ``set_velocity(speed)`` on every drive
+    motor for ``seconds``."""
+    clock = SimClock()
+    backend = SimBackend.from_preset(robot_config_from_string(text), clock, "ideal")
+    for motor in backend.hardware_map.devices(Motor):
+        motor.set_velocity(speed)
+    backend.write()
+    clock.advance(seconds)
+    backend.read()
+    return backend
 
 
 def test_mecanum_with_inverted_right_motors_drives_straight():
-    clock = SimClock()
-    backend = SimBackend.from_preset(load_robot_config(EXAMPLES / "mecanum.yaml"), clock, "ideal")
-    motors = [backend.hardware_map.get(Motor, n) for n in ("fl", "fr", "bl", "br")]
-    for motor in motors:
-        motor.set_velocity(10.0)
-    backend.write()
-    clock.advance(1.0)
-    backend.read()
+    assert MECANUM.count(", inverted: true}") == 2  # fr and br, as on a real robot
+    backend = drive_all_wheels(MECANUM)
     pose = backend.ground_truth()
     assert pose.x == pytest.approx(10.0 * 0.048)
     assert abs(pose.y) < 1e-12 and abs(pose.heading) < 1e-12
-    for motor in motors:
+    for name in ("fl", "fr", "bl", "br"):
+        motor = backend.hardware_map.get(Motor, name)
         assert motor.velocity == pytest.approx(10.0)
         assert motor.position == pytest.approx(10.0)
+
+
+def test_mecanum_without_inverted_right_motors_spins_on_the_spot():
+    """The most common FTC wiring mistake: the right motors are mounted mirrored whatever the
+    config says, so without ``inverted: true`` they run backwards and the robot spins CW."""
+    text = MECANUM.replace(", inverted: true}", "}")
+    assert ", inverted: true}" not in text
+    backend = drive_all_wheels(text)
+    pose = backend.ground_truth()
+    assert pose.translation.norm() < 1e-9
+    k = (0.36 + 0.30) / 2.0
+    assert pose.heading == pytest.approx(-10.0 * 0.048 / k)
+    # each motor still reads its own command back: the mistake shows in the motion only
+    for name in ("fl", "fr", "bl", "br"):
+        assert backend.hardware_map.get(Motor, name).velocity == pytest.approx(10.0)
+
+
+def test_mounting_can_be_set_per_device_in_yaml():
+    # A robot whose right motors are mounted like the left ones needs no inversion.
+    text = MECANUM.replace(", inverted: true}", ", sim: {reversed: false}}")
+    pose = drive_all_wheels(text).ground_truth()
+    assert pose.x == pytest.approx(10.0 * 0.048) and abs(pose.heading) < 1e-12
+    # A left motor mounted reversed and not inverted turns the robot.
+    text = MECANUM.replace(
+        "  fl: {type: motor, max_velocity: 32.7}",
+        "  fl: {type: motor, max_velocity: 32.7, sim: {reversed: true}}",
+    )
+    assert drive_all_wheels(text).ground_truth().heading > 0.1
+    # A dead wheel mounted reversed reads backwards unless inverted.
+    text = MECANUM.replace(
+        "  odo_left: {type: encoder, ticks_per_rev: 2000, wheel_radius: 0.024}",
+        "  odo_left: {type: encoder, ticks_per_rev: 2000, wheel_radius: 0.024,"
+        " sim: {reversed: true}}",
+    )
+    backend = drive_all_wheels(text)
+    assert backend.hardware_map.get(Encoder, "odo_left").distance == pytest.approx(
+        -10.0 * 0.048, abs=1e-4
+    )
+    assert backend.hardware_map.get(Encoder, "odo_right").distance == pytest.approx(
+        10.0 * 0.048, abs=1e-4
+    )
+    inverted = text.replace(
+        "wheel_radius: 0.024, sim: {reversed: true}}",
+        "wheel_radius: 0.024, inverted: true, sim: {reversed: true}}",
+    )
+    backend = drive_all_wheels(inverted)
+    assert backend.hardware_map.get(Encoder, "odo_left").distance == pytest.approx(
+        10.0 * 0.048, abs=1e-4
+    )
+
+
+def slip_errors(slip: float, distance: float, step: float, seeds: int) -> list[float]:
+    """Measured minus true travel of a dead wheel after rolling ``distance`` m forward in
+    increments of ``step`` m (the travel of one control loop), one sample per seed."""
+    errors = []
+    for seed in range(seeds):
+        wheel = encoder(slip=slip, rng=random.Random(seed))
+        for _ in range(round(distance / step)):
+            wheel.roll(step, 0.0, 0.0)
+        errors.append(wheel.measured_travel - wheel.true_travel)
+    return errors
+
+
+@pytest.mark.parametrize("period", [0.01, 0.05])
+def test_slip_is_a_random_walk_in_distance_whatever_the_loop_period(period):
+    """0.2 % slip: the error after D m has std 0.002 * sqrt(D * 1 m) (2 mm after 1 m, 4.5 mm
+    after 5 m), at 1 m/s with a 10 ms loop (10 mm increments) as with a 50 ms one (50 mm)."""
+    slip, distance, seeds = 0.002, 5.0, 1000
+    errors = slip_errors(slip, distance, 1.0 * period, seeds)
+    std = math.sqrt(sum(e * e for e in errors) / len(errors))
+    mean = sum(errors) / len(errors)
+    expected = slip * math.sqrt(distance)
+    # the sample std of 1000 Gaussian draws is within 10 % of the true one by > 4 sigma
+    assert std == pytest.approx(expected, rel=0.1)
+    assert abs(mean) < 4.0 * expected / math.sqrt(seeds)
+
+
+def test_backend_slip_does_not_depend_on_the_loop_period():
+    """Through the backend, the realistic preset's dead wheels after 2 m at 1 m/s: the same
+    spread at a 10 ms and a 50 ms loop, 0.2 % of the distance at 1 m scaled by sqrt(2)."""
+    config = robot_config_from_string(MECANUM.replace("ticks_per_rev: 2000", "ticks_per_rev: 1e7"))
+    spreads = {}
+    for period in (0.01, 0.05):
+        errors = []
+        for seed in range(150):
+            clock = SimClock()
+            backend = SimBackend.from_preset(
+                config, clock, "ideal", seed=seed, slip=0.002, track_width_error=0.0
+            )
+            for motor in backend.hardware_map.devices(Motor):
+                motor.set_velocity(1.0 / 0.048)  # 1 m/s
+            for _ in range(round(2.0 / period)):
+                backend.write()
+                clock.advance(period)
+                backend.read()
+            wheel = backend.encoders["odo_left"]
+            errors.append(wheel.distance - wheel.true_travel)
+        spreads[period] = math.sqrt(sum(e * e for e in errors) / len(errors))
+    expected = 0.002 * math.sqrt(2.0)
+    for spread in spreads.values():
+        assert spread == pytest.approx(expected, rel=0.25)
 
 
 def test_noise_is_deterministic_for_a_seed():
