@@ -350,27 +350,18 @@ class Twist2d(_Triple):
         return self._dx, self._dy, self._dtheta
 
 
-class Transform2d:
-    """A rigid motion: a translation (in the starting frame) followed by a rotation."""
+class _RigidBody:
+    """What ``Pose2d`` and ``Transform2d`` share: a translation and a rotation, immutable,
+    compared by value with their own type only."""
 
     __slots__ = ("_translation", "_rotation")
 
-    def __init__(self, x: float = 0.0, y: float = 0.0, rotation: float | Rotation2d = 0.0) -> None:
-        self._translation = Translation2d(x, y)
-        self._rotation = rotation if isinstance(rotation, Rotation2d) else Rotation2d(rotation)
-
     @classmethod
-    def from_parts(cls, translation: Translation2d, rotation: Rotation2d) -> Transform2d:
-        transform = cls.__new__(cls)
-        transform._translation = translation
-        transform._rotation = rotation
-        return transform
-
-    @classmethod
-    def between(cls, initial: Pose2d, final: Pose2d) -> Transform2d:
-        """The transform that takes ``initial`` to ``final`` (so ``initial + t == final``)."""
-        relative = final.relative_to(initial)
-        return cls.from_parts(relative.translation, relative.rotation)
+    def from_parts(cls, translation: Translation2d, rotation: Rotation2d) -> Self:
+        value = cls.__new__(cls)
+        value._translation = translation
+        value._rotation = rotation
+        return value
 
     @property
     def translation(self) -> Translation2d:
@@ -382,11 +373,49 @@ class Transform2d:
 
     @property
     def x(self) -> float:
-        return self._translation.x
+        return self._translation._x
 
     @property
     def y(self) -> float:
-        return self._translation.y
+        return self._translation._y
+
+    def is_close(
+        self,
+        other: Self,
+        tolerance: float = DEFAULT_TOLERANCE,
+        angle_tolerance: float | None = None,
+    ) -> bool:
+        """True when translations agree within ``tolerance`` m and rotations within
+        ``angle_tolerance`` rad (which defaults to ``tolerance``)."""
+        return self._translation.is_close(
+            other._translation, tolerance
+        ) and self._rotation.is_close(
+            other._rotation, tolerance if angle_tolerance is None else angle_tolerance
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        return self._translation == other._translation and self._rotation == other._rotation  # type: ignore[attr-defined]
+
+    def __hash__(self) -> int:
+        return hash((type(self).__name__, self._translation, self._rotation))
+
+
+class Transform2d(_RigidBody):
+    """A rigid motion: a translation (in the starting frame) followed by a rotation."""
+
+    __slots__ = ()
+
+    def __init__(self, x: float = 0.0, y: float = 0.0, rotation: float | Rotation2d = 0.0) -> None:
+        self._translation = Translation2d(x, y)
+        self._rotation = rotation if isinstance(rotation, Rotation2d) else Rotation2d(rotation)
+
+    @classmethod
+    def between(cls, initial: Pose2d, final: Pose2d) -> Transform2d:
+        """The transform that takes ``initial`` to ``final`` (so ``initial + t == final``)."""
+        relative = final.relative_to(initial)
+        return cls.from_parts(relative.translation, relative.rotation)
 
     def inverse(self) -> Transform2d:
         """The transform that undoes this one."""
@@ -405,19 +434,6 @@ class Transform2d:
     def __mul__(self, scalar: float) -> Transform2d:
         return Transform2d.from_parts(self._translation * scalar, self._rotation * scalar)
 
-    def is_close(self, other: Transform2d, tolerance: float = DEFAULT_TOLERANCE) -> bool:
-        return self._translation.is_close(
-            other._translation, tolerance
-        ) and self._rotation.is_close(other._rotation, tolerance)
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, Transform2d):
-            return NotImplemented
-        return self._translation == other._translation and self._rotation == other._rotation
-
-    def __hash__(self) -> int:
-        return hash((self._translation, self._rotation))
-
     def __repr__(self) -> str:
         return (
             f"Transform2d(x={self._translation.x!r}, y={self._translation.y!r}, "
@@ -425,39 +441,16 @@ class Transform2d:
         )
 
 
-class Pose2d:
+class Pose2d(_RigidBody):
     """A position (m) and heading (rad, CCW from +x) on the field, or in some other frame."""
 
-    __slots__ = ("_translation", "_rotation")
+    __slots__ = ()
 
     def __init__(self, x: float = 0.0, y: float = 0.0, heading: float | Rotation2d = 0.0) -> None:
         self._translation = _translation(_finite("Pose2d", "x", x), _finite("Pose2d", "y", y))
         if not isinstance(heading, Rotation2d):
             heading = Rotation2d(_finite("Pose2d", "heading", heading))
         self._rotation = heading
-
-    @classmethod
-    def from_parts(cls, translation: Translation2d, rotation: Rotation2d) -> Pose2d:
-        pose = cls.__new__(cls)
-        pose._translation = translation
-        pose._rotation = rotation
-        return pose
-
-    @property
-    def x(self) -> float:
-        return self._translation.x
-
-    @property
-    def y(self) -> float:
-        return self._translation.y
-
-    @property
-    def translation(self) -> Translation2d:
-        return self._translation
-
-    @property
-    def rotation(self) -> Rotation2d:
-        return self._rotation
 
     @property
     def heading(self) -> float:
@@ -523,28 +516,6 @@ class Pose2d:
         a, half = _log_coefficients(dtheta)
         x, y = relative.x, relative.y
         return Twist2d(a * x + half * y, -half * x + a * y, dtheta)
-
-    def is_close(
-        self,
-        other: Pose2d,
-        tolerance: float = DEFAULT_TOLERANCE,
-        angle_tolerance: float | None = None,
-    ) -> bool:
-        """True when positions agree within ``tolerance`` m and headings within
-        ``angle_tolerance`` rad (which defaults to ``tolerance``)."""
-        return self._translation.is_close(
-            other._translation, tolerance
-        ) and self._rotation.is_close(
-            other._rotation, tolerance if angle_tolerance is None else angle_tolerance
-        )
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, Pose2d):
-            return NotImplemented
-        return self._translation == other._translation and self._rotation == other._rotation
-
-    def __hash__(self) -> int:
-        return hash((self._translation, self._rotation))
 
     def __repr__(self) -> str:
         return f"Pose2d(x={self.x!r}, y={self.y!r}, heading={self.heading!r})"

@@ -6,6 +6,7 @@ import pytest
 
 from robotlib.clock import SimClock
 from robotlib.command import CommandScheduler
+from robotlib.hardware import register_backend
 
 
 @pytest.fixture(autouse=True)
@@ -24,6 +25,17 @@ def scheduler() -> CommandScheduler:
 @pytest.fixture
 def log() -> list[str]:
     return []
+
+
+@pytest.fixture
+def fake_backend():
+    """The test-only ``fake`` backend (``tests/fake_backend.py``) registered, its records empty."""
+    from fake_backend import FakeBackend
+
+    register_backend("fake", FakeBackend)
+    FakeBackend.events.clear()
+    FakeBackend.instances.clear()
+    return FakeBackend
 
 
 @pytest.fixture

@@ -5,11 +5,9 @@ from __future__ import annotations
 import textwrap
 
 import pytest
-from fake_backend import ROBOT_YAML, FakeBackend
+from fake_backend import ROBOT_YAML
 
 from robotlib.cli import USAGE_ERROR, main
-from robotlib.command import CommandScheduler
-from robotlib.hardware import register_backend
 
 OPMODES = '''
 from robotlib.opmode import CommandOpMode, LinearOpMode, OpMode
@@ -39,11 +37,7 @@ class Broken(OpMode):
 '''
 
 
-@pytest.fixture(autouse=True)
-def fake_backend():
-    register_backend("fake", FakeBackend)
-    yield
-    CommandScheduler.reset_instance()
+pytestmark = pytest.mark.usefixtures("fake_backend")
 
 
 @pytest.fixture

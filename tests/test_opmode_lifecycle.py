@@ -7,18 +7,10 @@ from fake_backend import FakeBackend, fake_config
 
 from robotlib.command import Command, CommandScheduler, InstantCommand, WaitCommand
 from robotlib.errors import OpModeError
-from robotlib.hardware import register_backend
 from robotlib.opmode import CommandOpMode, LinearOpMode, OpMode
 from robotlib.runner import ERROR, FINISHED, TIME_LIMIT, Runner
 
-
-@pytest.fixture(autouse=True)
-def fake_backend():
-    register_backend("fake", FakeBackend)
-    FakeBackend.events.clear()
-    FakeBackend.instances.clear()
-    yield
-    CommandScheduler.reset_instance()
+pytestmark = pytest.mark.usefixtures("fake_backend")
 
 
 def run(opmode, **options):

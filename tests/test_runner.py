@@ -7,20 +7,12 @@ import time
 import pytest
 from fake_backend import FakeBackend, fake_config
 
-from robotlib.command import CommandScheduler
 from robotlib.hardware import Motor, register_backend
 from robotlib.opmode import OpMode
 from robotlib.runlog import read_csv
 from robotlib.runner import ERROR, INTERRUPTED, TIME_LIMIT, Runner
 
-
-@pytest.fixture(autouse=True)
-def fake_backend():
-    register_backend("fake", FakeBackend)
-    FakeBackend.events.clear()
-    FakeBackend.instances.clear()
-    yield
-    CommandScheduler.reset_instance()
+pytestmark = pytest.mark.usefixtures("fake_backend")
 
 
 class Drives(OpMode):
