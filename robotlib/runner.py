@@ -95,7 +95,15 @@ class RunResult:
 
 
 class Runner:
-    """Runs one opmode on one backend; build it, then call ``run()`` once."""
+    """Runs one opmode on one backend; build it, then call ``run()`` once.
+
+    ``backend`` names the backend (default: the config's); ``backend_options`` are passed to its
+    constructor (e.g. ``{"settings": sim.settings.preset_settings("realistic", config)}``).
+    ``period`` (s) defaults to the config's loop period; ``time_limit`` (s after start) to the
+    opmode's; ``init_time`` (s) is how long init lasts before start. ``setup(backend)`` runs once
+    the backend exists, before ``init()`` (e.g. to script simulator disturbances). With a
+    ``run_dir`` the log (``log.csv``) and the backend's plot (``plot.png``) are written there.
+    """
 
     def __init__(
         self,
