@@ -6,6 +6,9 @@
 a time, so user code needs no locks, and on a simulated clock a 30 s opmode still finishes in a
 fraction of a second.
 
+While ``run_opmode`` is in ``sleep()`` or ``wait_for_start()`` the runner does not wake its
+thread every loop, only when the wait is over, so sleeping costs no thread switches.
+
 Code between sync points must not run forever: the runner reports an error when
 ``run_opmode`` goes ``sync_timeout`` wall seconds without one (a ``while True:`` with no
 ``idle()`` inside).
@@ -43,6 +46,8 @@ class LinearOpMode(OpMode):
         self._to_opmode = threading.Semaphore(0)
         self._to_runner = threading.Semaphore(0)
         self._done = False
+        #: Set by the opmode thread while it sleeps: the clock time it wants to run again.
+        self._wake_at: float | None = None
         self._error: tuple[type[BaseException], BaseException, TracebackType | None] | None = None
 
     def run_opmode(self) -> None:
@@ -63,11 +68,13 @@ class LinearOpMode(OpMode):
                              f"got {seconds!r}")
         deadline = self.clock.now() + seconds
         while self.clock.now() < deadline - 1e-9:
+            self._wake_at = deadline
             self._sync()
 
     def wait_for_start(self) -> None:
         """Let init loops pass until the driver presses start."""
         while not self._started:
+            self._wake_at = math.inf
             self._sync()
 
     def opmode_is_active(self) -> bool:
@@ -85,6 +92,7 @@ class LinearOpMode(OpMode):
             raise OpModeStopped()
         self._to_runner.release()
         self._to_opmode.acquire()
+        self._wake_at = None
         if self._stop_requested:
             raise OpModeStopped()
 
@@ -109,6 +117,9 @@ class LinearOpMode(OpMode):
         """Run the opmode thread up to its next sync point (or its end)."""
         if self._done:
             return
+        wake_at = self._wake_at
+        if wake_at is not None and not self._stop_requested and self.clock.now() < wake_at - 1e-9:
+            return  # asleep in sleep() or wait_for_start(): no need to switch threads
         self._to_opmode.release()
         if not self._to_runner.acquire(timeout=self.sync_timeout):
             raise OpModeError(
@@ -134,6 +145,7 @@ class LinearOpMode(OpMode):
     def run_start(self) -> None:
         self._start_time = self.clock.now()
         self._started = True
+        self._wake_at = None
         self._resume()
 
     def run_loop(self) -> None:
