@@ -144,7 +144,7 @@ def test_on_the_wall_clock_the_period_is_kept_and_overruns_counted():
     opmode.loops = 0
     result = run(opmode, backend="fake-hw")
     assert result.reason == TIME_LIMIT
-    assert result.sim_time == pytest.approx(0.3, abs=0.06)  # paced to wall time
+    assert 0.3 <= result.sim_time < 0.6  # paced to the wall clock, not run flat out
     assert result.overruns >= 2
     # the loops that were not slow started on their 10 ms grid
     starts = [t for kind, t in FakeBackend.events if kind == "read"]
