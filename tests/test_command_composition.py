@@ -190,3 +190,20 @@ def test_composition_registry_lives_in_the_scheduler():
     assert CommandScheduler.get_instance().is_composed(member)
     CommandScheduler.reset_instance()
     assert not CommandScheduler.get_instance().is_composed(member)
+
+
+def test_callables_with_the_wrong_arity_are_refused_when_the_command_is_built():
+    from robotlib.command import FunctionalCommand, InstantCommand, RunCommand, StartEndCommand
+    from robotlib.errors import InputError
+
+    with pytest.raises(InputError, match="InstantCommand: .* must take no argument"):
+        InstantCommand(lambda speed: None)
+    with pytest.raises(InputError, match="RunCommand"):
+        RunCommand(lambda a, b: None)
+    with pytest.raises(InputError, match="StartEndCommand on_end"):
+        StartEndCommand(lambda: None, lambda interrupted: None)
+    with pytest.raises(InputError, match=r"FunctionalCommand on_end: .* must take 1 argument"):
+        FunctionalCommand(lambda: None, lambda: None, lambda: None, lambda: False)
+    with pytest.raises(InputError, match="until"):
+        InstantCommand(lambda: None).until(lambda x: True)
+    InstantCommand(print)  # a builtin whose signature is unknown is accepted

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from robotlib.clock import Clock
+from robotlib.command._callables import check_callable
 from robotlib.command._time import check_clock, check_seconds, has_elapsed, resolve_clock
 from robotlib.command.command import Command
 from robotlib.command.subsystem import Subsystem
@@ -17,11 +18,6 @@ def _nothing() -> None:
 
 def _never() -> bool:
     return False
-
-
-def _check(fn: object, what: str) -> None:
-    if not callable(fn):
-        raise CommandError(f"{what}: expected a callable, got {fn!r}")
 
 
 class FunctionalCommand(Command):
@@ -37,13 +33,13 @@ class FunctionalCommand(Command):
         *requirements: Subsystem,
     ) -> None:
         name = type(self).__name__
-        for fn, what in (
-            (on_init, "on_init"),
-            (on_execute, "on_execute"),
-            (on_end, "on_end"),
-            (is_finished, "is_finished"),
+        for fn, what, arguments in (
+            (on_init, "on_init", 0),
+            (on_execute, "on_execute", 0),
+            (on_end, "on_end", 1),
+            (is_finished, "is_finished", 0),
         ):
-            _check(fn, f"{name} {what}")
+            check_callable(fn, f"{name} {what}", arguments)
         self._on_init = on_init
         self._on_execute = on_execute
         self._on_end = on_end
@@ -71,7 +67,7 @@ class InstantCommand(FunctionalCommand):
     """Calls ``to_run()`` once in ``initialize()`` and finishes on its first loop."""
 
     def __init__(self, to_run: Callable[[], object] = _nothing, *requirements: Subsystem) -> None:
-        _check(to_run, "InstantCommand")
+        check_callable(to_run, "InstantCommand", 0)
         super().__init__(to_run, _nothing, lambda _interrupted: None, lambda: True, *requirements)
 
 
@@ -79,7 +75,7 @@ class RunCommand(FunctionalCommand):
     """Calls ``to_run()`` every loop; never finishes by itself."""
 
     def __init__(self, to_run: Callable[[], object], *requirements: Subsystem) -> None:
-        _check(to_run, "RunCommand")
+        check_callable(to_run, "RunCommand", 0)
         super().__init__(_nothing, to_run, lambda _interrupted: None, _never, *requirements)
 
 
@@ -93,8 +89,8 @@ class StartEndCommand(FunctionalCommand):
         on_end: Callable[[], object],
         *requirements: Subsystem,
     ) -> None:
-        _check(on_start, "StartEndCommand on_start")
-        _check(on_end, "StartEndCommand on_end")
+        check_callable(on_start, "StartEndCommand on_start", 0)
+        check_callable(on_end, "StartEndCommand on_end", 0)
         super().__init__(on_start, _nothing, lambda _interrupted: on_end(), _never, *requirements)
 
 

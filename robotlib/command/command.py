@@ -20,6 +20,7 @@ import enum
 from collections.abc import Callable, Set
 from typing import TYPE_CHECKING, Self
 
+from robotlib.command._callables import accepts, check_callable
 from robotlib.command._instance import current_scheduler
 from robotlib.command.subsystem import Subsystem
 from robotlib.errors import CommandError, InputError
@@ -212,7 +213,7 @@ class Command:
         """This command, interrupted (``end(True)``) as soon as ``condition()`` is false."""
         from robotlib.command.decorators import UntilCommand
 
-        _check_callable(condition, "only_while")
+        check_callable(condition, "only_while", 0)
         return UntilCommand(self, lambda: not condition())
 
     def unless(self, condition: Callable[[], bool]) -> Command:
@@ -225,7 +226,7 @@ class Command:
         """This command, skipped (finishes at once) if ``condition()`` is false at start."""
         from robotlib.command.decorators import SkipIfCommand
 
-        _check_callable(condition, "only_if")
+        check_callable(condition, "only_if", 0)
         return SkipIfCommand(self, lambda: not condition())
 
     def repeatedly(self) -> Command:
@@ -263,10 +264,10 @@ class Command:
         ``action`` takes no argument (as in commands2); one that needs an argument raises
         ``InputError`` now.
         """
-        from robotlib.command.decorators import FinallyCommand, _accepts
+        from robotlib.command.decorators import FinallyCommand
 
-        _check_callable(action, "handle_interrupt")
-        if not _accepts(action, 0):
+        check_callable(action, "handle_interrupt")
+        if not accepts(action, 0):
             raise InputError(
                 f"{self!r}.handle_interrupt: the action {action!r} must take no argument (it "
                 "runs only when the command is interrupted); for the interrupted flag use "
@@ -290,8 +291,3 @@ class Command:
         from robotlib.command.decorators import InterruptBehaviorCommand
 
         return InterruptBehaviorCommand(self, behavior)
-
-
-def _check_callable(fn: object, method: str) -> None:
-    if not callable(fn):
-        raise CommandError(f"{method}: expected a callable, got {fn!r}")

@@ -8,33 +8,14 @@ finished by itself, ``end(True)`` if the timeout or condition stopped it.
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Callable
 
 from robotlib.clock import Clock
+from robotlib.command._callables import accepts, check_callable
 from robotlib.command._time import check_clock, check_seconds, has_elapsed, resolve_clock
 from robotlib.command.command import Command, InterruptionBehavior
 from robotlib.command.wrapper import WrapperCommand
 from robotlib.errors import CommandError, InputError
-
-
-def _check_callable(fn: object, what: str) -> None:
-    if not callable(fn):
-        raise CommandError(f"{what}: expected a callable, got {fn!r}")
-
-
-def _accepts(fn: Callable[..., object], count: int) -> bool:
-    """False if ``fn`` cannot be called with ``count`` positional arguments; True if it can or
-    its signature is unknown (some builtins)."""
-    try:
-        signature = inspect.signature(fn)
-    except (TypeError, ValueError):
-        return True
-    try:
-        signature.bind(*(None,) * count)
-    except TypeError:
-        return False
-    return True
 
 
 class TimeoutCommand(WrapperCommand):
@@ -90,7 +71,7 @@ class UntilCommand(WrapperCommand):
     after the wrapped command executes)."""
 
     def __init__(self, command: Command, condition: Callable[[], bool]) -> None:
-        _check_callable(condition, f"{command!r}.until")
+        check_callable(condition, f"{command!r}.until", 0)
         super().__init__(command)
         self._condition = condition
         self._inner_finished = False
@@ -117,7 +98,7 @@ class SkipIfCommand(WrapperCommand):
     command is not run at all (not initialized, not ended) and this finishes in its first loop."""
 
     def __init__(self, command: Command, condition: Callable[[], bool]) -> None:
-        _check_callable(condition, f"{command!r}.unless")
+        check_callable(condition, f"{command!r}.unless", 0)
         super().__init__(command)
         self._condition = condition
         self._skipping = False
@@ -152,8 +133,8 @@ class FinallyCommand(WrapperCommand):
     """
 
     def __init__(self, command: Command, action: Callable[[bool], object]) -> None:
-        _check_callable(action, f"{command!r}.finally_do")
-        if not _accepts(action, 1):
+        check_callable(action, f"{command!r}.finally_do")
+        if not accepts(action, 1):
             raise InputError(
                 f"{command!r}.finally_do: the action {action!r} must take one argument, "
                 "interrupted; wrap a callable without arguments as "

@@ -21,7 +21,6 @@ operation are dropped, never carried out later. ``cancel`` (with several command
 
 from __future__ import annotations
 
-import inspect
 import warnings
 import weakref
 from collections import deque
@@ -29,6 +28,7 @@ from collections.abc import Callable
 from typing import ClassVar
 
 from robotlib.clock import Clock, MonotonicClock
+from robotlib.command._callables import accepts
 from robotlib.command.command import Command, InterruptionBehavior
 from robotlib.command.event_loop import EventLoop
 from robotlib.command.subsystem import Subsystem
@@ -48,14 +48,6 @@ def _unhashable(item: object) -> str:
         f"{type(item).__name__} is unhashable (it defines __eq__, e.g. a @dataclass); commands "
         "and subsystems are compared by identity: use @dataclass(eq=False)"
     )
-
-
-def _takes_two_args(fn: Callable[..., object]) -> bool:
-    try:
-        inspect.signature(fn).bind(None, None)
-    except (TypeError, ValueError):
-        return False
-    return True
 
 
 class CommandScheduler:
@@ -536,7 +528,7 @@ class CommandScheduler:
         where ``interruptor`` is the command whose scheduling caused the interrupt, or None.
         """
         self._check_hook(action)
-        self._interrupt_hooks.append((action, _takes_two_args(action)))
+        self._interrupt_hooks.append((action, accepts(action, 2)))
 
     @staticmethod
     def _check_hook(action: Callable[..., object]) -> Callable[..., object]:
