@@ -45,6 +45,9 @@ class SimClock:
 
     def advance(self, seconds: float) -> float:
         """Move time forward by ``seconds`` (>= 0) and return the new time."""
+        if type(seconds) is float and 0.0 <= seconds < math.inf:  # the runner's every loop
+            self._now += seconds
+            return self._now
         seconds = _seconds("SimClock.advance: seconds", seconds)
         if seconds < 0.0:
             raise InputError(f"SimClock.advance: seconds must be >= 0, got {seconds!r}")

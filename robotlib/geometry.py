@@ -349,6 +349,9 @@ class Twist2d(_Triple):
     def _values(self) -> tuple[float, float, float]:
         return self._dx, self._dy, self._dtheta
 
+    def __iter__(self) -> Iterator[float]:
+        return iter((self._dx, self._dy, self._dtheta))
+
 
 class _RigidBody:
     """What ``Pose2d`` and ``Transform2d`` share: a translation and a rotation, immutable,
@@ -486,8 +489,8 @@ class Pose2d(_RigidBody):
 
     def exp(self, twist: Twist2d) -> Pose2d:
         """The pose reached by moving along ``twist`` (in this pose's frame) at constant speed."""
-        dx, dy, dtheta = twist
-        _check_finite("Pose2d.exp: twist", dx, dy, dtheta)
+        _expect("Pose2d.exp", twist, Twist2d)
+        dx, dy, dtheta = twist._dx, twist._dy, twist._dtheta  # finite: Twist2d checks
         sin_theta = math.sin(dtheta)
         cos_theta = math.cos(dtheta)
         if abs(dtheta) < _SERIES_THRESHOLD:
@@ -547,6 +550,9 @@ class ChassisSpeeds(_Triple):
 
     def _values(self) -> tuple[float, float, float]:
         return self._vx, self._vy, self._omega
+
+    def __iter__(self) -> Iterator[float]:
+        return iter((self._vx, self._vy, self._omega))
 
     @classmethod
     def from_field_relative(

@@ -245,8 +245,8 @@ class Runner:
             "time": self._clock.now(),
             "phase": phase,
             "loop_us": self._result.loop_times[-1] * 1e6,
+            **self.backend.log_values(),  # type: ignore[union-attr]
         }
-        row.update(self.backend.log_values())  # type: ignore[union-attr]
         for subsystem in CommandScheduler.get_instance().get_subsystems():
             row.update(subsystem.log_values())
         data = self.opmode.telemetry.data

@@ -24,7 +24,8 @@ def _check_wheels(kind: str, wheels: tuple[float, ...], names: tuple[str, ...]) 
 
 def _desaturation_scale(kind: str, wheels: tuple[float, ...], max_speed: float) -> float:
     """The factor (<= 1) that brings the largest wheel magnitude down to ``max_speed``."""
-    positive(f"{kind}.desaturate: max_speed", max_speed)
+    if not 0.0 < max_speed < math.inf:
+        positive(f"{kind}.desaturate: max_speed", max_speed)
     largest = max(map(abs, wheels))
     if not math.isfinite(largest):
         raise InputError(f"{kind}.desaturate: wheel speeds must be finite, got {wheels!r}")
