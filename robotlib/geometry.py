@@ -27,12 +27,6 @@ def wrap_angle(radians: float) -> float:
     return math.pi if wrapped <= -math.pi else wrapped
 
 
-def _check_finite(name: str, *values: float) -> None:
-    for value in values:
-        if not math.isfinite(value):
-            raise InputError(f"{name}: components must be finite, got {value!r}")
-
-
 def _finite(kind: str, name: str, value: float) -> float:
     """``value`` as a float; a NaN, infinite or non-number value raises ``InputError``."""
     try:
@@ -80,7 +74,7 @@ class Rotation2d:
     @classmethod
     def from_vector(cls, x: float, y: float) -> Rotation2d:
         """The direction of the vector (x, y); the zero vector gives angle 0."""
-        _check_finite("Rotation2d.from_vector", x, y)
+        x, y = _finite("Rotation2d.from_vector", "x", x), _finite("Rotation2d.from_vector", "y", y)
         norm = math.hypot(x, y)
         if norm < 1e-12:
             return cls(0.0)

@@ -153,7 +153,7 @@ class Runner:
         simulated = bool(getattr(factory, "simulated", False))
         clock: Clock = SimClock() if simulated else MonotonicClock()
         result = RunResult(opmode=self.opmode.name, reason=FINISHED, period=self.period)
-        self._clock, self._result, self._simulated = clock, result, simulated
+        self._clock, self._result = clock, result
         CommandScheduler.reset_instance()
         CommandScheduler.get_instance().set_clock(clock)
         backend = factory(self.config, clock, **self.backend_options)

@@ -74,9 +74,7 @@ class SimBackend(Backend):
             if device.type == "motor":
                 role = roles.get(device.name)
                 mounting = settings.motors.get(device.name)
-                reversed_ = (
-                    mounting.reversed if mounting is not None else role in MIRRORED_ROLES
-                )
+                reversed_ = mounting.reversed if mounting is not None else role in MIRRORED_ROLES
                 if role is None:
                     motor = SimMotor(
                         device.name, device.max_velocity, device.inverted, reversed=reversed_
@@ -129,7 +127,6 @@ class SimBackend(Backend):
         for disturbance in settings.disturbances:
             self.add_disturbance(disturbance)
         self._sample_imus()
-        self._closed = False
 
     @classmethod
     def from_preset(
@@ -164,7 +161,6 @@ class SimBackend(Backend):
         for motor in self.hardware_map.devices(SimMotor):
             motor.stop()
         self.plant.clear_commands()
-        self._closed = True
 
     def _advance(self, t: float) -> None:
         plant = self.plant

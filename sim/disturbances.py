@@ -21,12 +21,14 @@ import math
 from dataclasses import dataclass
 from typing import Protocol
 
+from robotlib.errors import InputError
+
 
 def _check_time(kind: str, time: float, duration: float | None = None) -> None:
     if not (math.isfinite(time) and time >= 0.0):
-        raise ValueError(f"{kind}: time must be >= 0 s, got {time!r}")
+        raise InputError(f"{kind}: time must be >= 0 s, got {time!r}")
     if duration is not None and not (math.isfinite(duration) and duration > 0.0):
-        raise ValueError(f"{kind}: duration must be > 0 s, got {duration!r}")
+        raise InputError(f"{kind}: duration must be > 0 s, got {duration!r}")
 
 
 @dataclass(frozen=True)
@@ -102,7 +104,7 @@ class DisturbanceSchedule:
             end = disturbance.time + disturbance.duration
             self._push(end, "lift", disturbance.encoder, -1.0)
         else:
-            raise TypeError(f"not a disturbance: {disturbance!r}")
+            raise InputError(f"not a disturbance: {disturbance!r}")
 
     def _push(
         self, time: float, kind: str, name: str, a: float, b: float = 0.0, c: float = 0.0

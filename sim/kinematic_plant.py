@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from robotlib.errors import InputError
 from robotlib.geometry import Pose2d
 from robotlib.hardware.devices import ControlMode
 from sim.kinematics import WheelJacobian
@@ -53,11 +54,11 @@ class KinematicPlant(Plant):
     ) -> None:
         for name, value in (("mass", mass), ("moment_of_inertia", moment_of_inertia)):
             if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"{name} must be > 0, got {value!r}")
+                raise InputError(f"{name} must be > 0, got {value!r}")
         if not (math.isfinite(time_constant) and time_constant >= 0.0):
-            raise ValueError(f"time_constant must be >= 0 s, got {time_constant!r}")
+            raise InputError(f"time_constant must be >= 0 s, got {time_constant!r}")
         if not (math.isfinite(substep) and substep > 0.0):
-            raise ValueError(f"substep must be > 0 s, got {substep!r}")
+            raise InputError(f"substep must be > 0 s, got {substep!r}")
         super().__init__(
             jacobian,
             wheel_radius,

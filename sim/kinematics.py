@@ -22,6 +22,7 @@ import numpy as np
 
 from robotlib.config import DifferentialConfig, MecanumConfig, RobotConfig
 from robotlib.config.robot import DIFFERENTIAL_MOTORS, MECANUM_MOTORS
+from robotlib.errors import InputError
 
 Row = tuple[float, float, float]
 
@@ -58,7 +59,7 @@ class WheelJacobian:
             return cls.mecanum(drivebase.track_width, drivebase.wheelbase)
         if isinstance(drivebase, DifferentialConfig):
             return cls.differential(drivebase.track_width)
-        raise TypeError(f"unsupported drivebase {drivebase!r}")
+        raise InputError(f"unsupported drivebase {drivebase!r}")
 
     def wheel_speeds(self, vx: float, vy: float, omega: float) -> list[float]:
         """Each wheel's linear speed (m/s) for robot-frame speeds (m/s, m/s, rad/s)."""

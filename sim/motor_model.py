@@ -18,6 +18,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from robotlib.errors import InputError
+
 #: Reference gearmotor: stall torque (N m) times free speed (rad/s), kept when re-geared.
 REFERENCE_TORQUE_SPEED = 2.383 * 32.67
 REFERENCE_STALL_CURRENT = 9.2
@@ -40,9 +42,9 @@ class DcMotor:
         for name in ("free_speed", "stall_torque", "stall_current", "nominal_voltage"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"DcMotor.{name} must be > 0, got {value!r}")
+                raise InputError(f"DcMotor.{name} must be > 0, got {value!r}")
         if not 0.0 <= self.free_current < self.stall_current:
-            raise ValueError(
+            raise InputError(
                 f"DcMotor.free_current must be in [0, stall_current), got {self.free_current!r}"
             )
 
@@ -87,7 +89,7 @@ class DcMotor:
         resistance = nominal_voltage / stall_current
         headroom = battery_voltage - load_torque * nominal_voltage / stall_torque
         if headroom <= 0.0:
-            raise ValueError(
+            raise InputError(
                 f"a motor with {stall_torque:.3g} N m stall torque at {battery_voltage:g} V cannot "
                 f"overcome a load of {load_torque:.3g} N m"
             )

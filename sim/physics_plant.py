@@ -31,6 +31,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from robotlib.errors import InputError
 from robotlib.geometry import Pose2d
 from robotlib.hardware.devices import ControlMode
 from sim.exact_axis import AxisCoefficients, axis_coefficients
@@ -111,9 +112,9 @@ class PhysicsPlant(Plant):
             time=time,
         )
         if not (math.isfinite(substep) and 0.0 < substep <= MAX_SUBSTEP):
-            raise ValueError(f"substep must be > 0 and <= {MAX_SUBSTEP} s, got {substep!r}")
+            raise InputError(f"substep must be > 0 and <= {MAX_SUBSTEP} s, got {substep!r}")
         if len(motors) != self._n or len(gains) != self._n:
-            raise ValueError(f"need {self._n} motors and gains, got {len(motors)}, {len(gains)}")
+            raise InputError(f"need {self._n} motors and gains, got {len(motors)}, {len(gains)}")
         p = parameters
         self.parameters = p
         self.motors = tuple(motors)

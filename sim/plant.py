@@ -22,6 +22,7 @@ from collections import deque
 from collections.abc import Sequence
 from typing import NamedTuple
 
+from robotlib.errors import InputError
 from robotlib.geometry import ChassisSpeeds, Pose2d, wrap_angle
 from robotlib.hardware.devices import ControlMode
 from sim.kinematics import WheelJacobian
@@ -58,12 +59,12 @@ class Plant(ABC):
         time: float = 0.0,
     ) -> None:
         if len(max_velocities) != len(jacobian.wheels):
-            raise ValueError(
+            raise InputError(
                 f"{len(jacobian.wheels)} wheels need {len(jacobian.wheels)} max velocities, "
                 f"got {len(max_velocities)}"
             )
         if latency_loops < 0:
-            raise ValueError(f"latency_loops must be >= 0, got {latency_loops}")
+            raise InputError(f"latency_loops must be >= 0, got {latency_loops}")
         self.jacobian = jacobian
         self.wheel_names = jacobian.wheels
         self.wheel_radius = float(wheel_radius)
@@ -86,7 +87,7 @@ class Plant(ABC):
     def set_wheel_commands(self, commands: Sequence[WheelCommand]) -> None:
         """Latch one command per wheel, written by the control loop; applies after the latency."""
         if len(commands) != self._n:
-            raise ValueError(f"expected {self._n} wheel commands, got {len(commands)}")
+            raise InputError(f"expected {self._n} wheel commands, got {len(commands)}")
         commands = tuple(commands)
         if self.latency_loops:
             self._delay.append(commands)
@@ -106,7 +107,7 @@ class Plant(ABC):
         """Integrate the motion up to time ``t`` (s); an earlier ``t`` is an error."""
         dt = t - self.time
         if dt < -1e-12:
-            raise ValueError(f"plant cannot go back in time from {self.time} to {t}")
+            raise InputError(f"plant cannot go back in time from {self.time} to {t}")
         if dt > 0.0:
             self._integrate(dt)
         self.time = max(self.time, t)
