@@ -149,12 +149,18 @@ def test_on_the_wall_clock_the_period_is_kept_and_overruns_counted():
     result = run(opmode, backend="fake-hw")
     assert result.reason == TIME_LIMIT
     assert 0.3 <= result.sim_time < 0.6  # paced to the wall clock, not run flat out
-    assert result.overruns >= 2
-    # the loops after a slow one start on a new 10 ms grid, they do not burst to catch up (a
-    # loop the shared machine wakes late may be followed by a short gap, rarely)
+    # each slow loop ends past the next loop's start: an overrun (the run may end after the last
+    # one before it is counted); a loaded machine adds overruns, never takes one away
+    slow = (opmode.loops + 1) // 5
+    assert slow >= 3
+    assert result.overruns >= slow - 1
+    # The loops after a slow one start on a new 10 ms grid, they do not burst to catch up: a
+    # cycle of five loops takes 4 x 10 + 25 ms, about 12.5 ms a loop over the run with init and
+    # start, where a runner catching up on the old grid averages 10 ms and one not paced far
+    # less. Late wake-ups on a loaded machine only make loops later, so the mean longer.
     starts = [t for kind, t in FakeBackend.events if kind == "read"]
-    gaps = [b - a for a, b in zip(starts, starts[1:], strict=False)]
-    assert sum(gap < 0.005 for gap in gaps) <= len(gaps) // 10
+    mean_period = (starts[-1] - starts[0]) / (len(starts) - 1)
+    assert mean_period > 0.011
 
 
 def _terminal(text: str) -> list[str]:

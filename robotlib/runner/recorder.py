@@ -148,10 +148,11 @@ class LoopRecorder:
             "phase": phase,
             "loop_us": None if loop_time is None else _floor(loop_time * 1e7 + 0.5) / 10.0,
         }
+        # ``row |= values`` is ``row.update(values)`` without the cost of a method call
         if self._final_values is not None:
-            row.update(self._final_values)
+            row |= self._final_values
         elif self.backend is not None:
-            row.update(self.backend.log_values())
+            row |= self.backend.log_values()
         for column, motor in self._motor_columns:
             row[column] = motor.commanded_velocity
         for column, read in self._velocity_columns:
@@ -164,9 +165,9 @@ class LoopRecorder:
         else:
             subsystems, sources = self._kept
         for subsystem in subsystems:
-            row.update(subsystem.log_values())
+            row |= subsystem.log_values()
         for source in sources:
-            row.update(source.log_values())
+            row |= source.log_values()
         for idle in self._idle_gamepads:
             if not idle[1].is_idle():
                 self._use_gamepad(idle)
@@ -178,9 +179,8 @@ class LoopRecorder:
         if opmode is not None:
             for column, name, _ in self._tune_columns:
                 row[column] = getattr(opmode, name)
-            markers = opmode.take_markers()
-            if markers:
-                row[MARKER_COLUMN] = " ".join(markers)
+            if opmode._markers:  # only then a new list for the next loop's (take_markers)
+                row[MARKER_COLUMN] = " ".join(opmode.take_markers())
         data = self.telemetry.data
         if data:
             for caption, value in data.items():
