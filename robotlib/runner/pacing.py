@@ -51,6 +51,8 @@ class LoopPacer:
         self._epoch = wall()
         #: Wall clock: when the next loop is due.
         self._deadline = clock.now()
+        #: The simulated clock, which ``wait`` advances (None: the wall clock).
+        self._sim_clock = clock if isinstance(clock, SimClock) else None
 
     def restart(self) -> None:
         """Pace from now on (the run's first loop, after the backend and ``setup`` took their
@@ -61,8 +63,8 @@ class LoopPacer:
     def wait(self) -> None:
         """Return when the next loop is due (at once on a simulated clock without
         ``realtime``), the simulated clock one period further."""
-        clock = self.clock
-        if isinstance(clock, SimClock):
+        clock = self._sim_clock
+        if clock is not None:
             clock.advance(self.period)
             if self.realtime:
                 lag = self._epoch + clock.now() / self.speed - self._wall()
@@ -73,7 +75,7 @@ class LoopPacer:
                     self._epoch -= lag
             return
         self._deadline += self.period
-        now = clock.now()
+        now = self.clock.now()
         if now < self._deadline:
             self._sleep(self._deadline - now)
         else:

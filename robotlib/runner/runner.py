@@ -30,6 +30,7 @@ import time
 from collections.abc import Callable, Iterable, Mapping
 from contextlib import suppress
 from pathlib import Path
+from time import perf_counter
 from typing import Any, Protocol, TextIO
 
 from robotlib.clock import MonotonicClock, SimClock
@@ -310,11 +311,11 @@ class Runner:
         assert backend is not None
         if advance:
             self._pacer.wait()
-        began = time.perf_counter()
+        began = perf_counter()
         backend.read()
         for source in self.inputs:
             source.apply(self._clock.now(), self.gamepad1, self.gamepad2)
-        control_began = time.perf_counter()
+        control_began = perf_counter()
         try:
             if advance:  # every loop after init(), which builds the robot: odometry current
                 CommandScheduler.get_instance().run_subsystems()
@@ -324,9 +325,9 @@ class Runner:
             with suppress(Exception):
                 self._recorder.record(phase, None)
             raise
-        control_ended = time.perf_counter()
+        control_ended = perf_counter()
         backend.write()
-        loop_time = time.perf_counter() - began
+        loop_time = perf_counter() - began
         if self.keep_log:
             result.loop_times.append(loop_time)
             result.control_times.append(control_ended - control_began)
