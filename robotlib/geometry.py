@@ -18,6 +18,8 @@ from robotlib.errors import InputError
 from robotlib.validation import warn_if_degrees
 
 _TWO_PI = 2.0 * math.pi
+_PI = math.pi
+_sin, _cos, _atan2 = math.sin, math.cos, math.atan2
 _SERIES_THRESHOLD = 1e-4
 DEFAULT_TOLERANCE = 1e-9
 
@@ -558,47 +560,9 @@ class Pose2d(_RigidBody):
     def exp(self, twist: Twist2d) -> Pose2d:
         """The pose reached by moving along ``twist`` (in this pose's frame) at constant speed."""
         _expect("Pose2d.exp", twist, Twist2d)
-        return self._exp_floats(twist._dx, twist._dy, twist._dtheta)  # finite: Twist2d checks
-
-    def _exp_floats(self, dx: float, dy: float, dtheta: float) -> Pose2d:
-        """``exp(Twist2d(dx, dy, dtheta))`` without building the twist, for robotlib's own loop
-        (odometry), whose components are computed from checked readings. Anything but finite
-        floats (NaN, inf, a numpy scalar) goes through ``Twist2d``, which converts it or raises
-        its ``InputError``."""
-        # 0.0 when all three are finite and one is a float (x - x is NaN for NaN and inf)
-        zero = (dx - dx) + (dy - dy) + (dtheta - dtheta)
-        if type(zero) is not float or zero != 0.0:
-            return self.exp(Twist2d(dx, dy, dtheta))
-        sin_theta = math.sin(dtheta)
-        cos_theta = math.cos(dtheta)
-        if abs(dtheta) < _SERIES_THRESHOLD:
-            theta_sq = dtheta * dtheta
-            s = 1.0 - theta_sq / 6.0 + theta_sq * theta_sq / 120.0
-            c = dtheta / 2.0 - dtheta * theta_sq / 24.0
-        else:
-            s = sin_theta / dtheta
-            # (1 - cos) / theta, in the half-angle form that does not cancel for small theta
-            sin_half = math.sin(dtheta / 2.0)
-            c = 2.0 * sin_half * sin_half / dtheta
-        lx, ly = dx * s - dy * c, dx * c + dy * s
-        rotation, origin = self._rotation, self._translation
-        c0, s0 = rotation._cos, rotation._sin
-        cos = c0 * cos_theta - s0 * sin_theta
-        sin = c0 * sin_theta + s0 * cos_theta
-        x, y = origin._x + lx * c0 - ly * s0, origin._y + lx * s0 + ly * c0
-        # built in place, as from_parts, _result and Rotation2d._from_parts would: odometry
-        # moves its pose by this every loop
-        if (x - x) + (y - y) != 0.0:  # NaN unless both are finite
-            _result("Pose2d.exp", x, y)  # raises its InputError
-        translation = _new(Translation2d)
-        translation._x, translation._y = x, y
-        radians = math.atan2(sin, cos)
-        turned = _new(Rotation2d)
-        turned._radians = math.pi if radians <= -math.pi else radians
-        turned._cos, turned._sin = cos, sin
-        pose = _new(Pose2d)
-        pose._translation, pose._rotation = translation, turned
-        return pose
+        moving = _MovingPose(self)
+        moving.move(twist._dx, twist._dy, twist._dtheta)  # finite: Twist2d checks
+        return moving.pose()
 
     def log(self, end: Pose2d) -> Twist2d:
         """The twist that ``exp`` turns into ``end``; its ``dtheta`` lies in (-pi, pi]."""
@@ -610,6 +574,76 @@ class Pose2d(_RigidBody):
 
     def __repr__(self) -> str:
         return f"Pose2d(x={self.x!r}, y={self.y!r}, heading={self.heading!r})"
+
+
+class _MovingPose:
+    """A pose kept as plain floats and moved along twists in place, for robotlib's odometry: it
+    moves its pose every loop, and a ``Pose2d`` a loop costs three objects (the pose, its
+    ``Translation2d`` and ``Rotation2d``) that the loop itself never reads. ``pose()`` builds the
+    ``Pose2d`` when one is asked for, once per move.
+
+    ``x``, ``y`` (m), ``heading`` (rad, (-pi, pi]) and its ``cos`` and ``sin`` are the pose's, as
+    its ``Translation2d`` and ``Rotation2d`` hold them; treat them as read-only.
+    """
+
+    __slots__ = ("x", "y", "heading", "cos", "sin", "_pose")
+
+    def __init__(self, pose: Pose2d) -> None:
+        self.set(pose)
+
+    def set(self, pose: Pose2d) -> None:
+        """Stand at ``pose`` (which ``pose()`` then returns as it is)."""
+        translation, rotation = pose._translation, pose._rotation
+        self.x, self.y = translation._x, translation._y
+        self.heading, self.cos, self.sin = rotation._radians, rotation._cos, rotation._sin
+        self._pose: Pose2d | None = pose
+
+    def pose(self) -> Pose2d:
+        """The pose as a ``Pose2d`` (the same object until the next move)."""
+        pose = self._pose
+        if pose is None:
+            # built in place, as Translation2d, Rotation2d._from_parts and from_parts would
+            translation = _new(Translation2d)
+            translation._x, translation._y = self.x, self.y
+            rotation = _new(Rotation2d)
+            rotation._radians, rotation._cos, rotation._sin = self.heading, self.cos, self.sin
+            pose = self._pose = _new(Pose2d)
+            pose._translation, pose._rotation = translation, rotation
+        return pose
+
+    def move(self, dx: float, dy: float, dtheta: float) -> None:
+        """Move along the twist ``(dx, dy, dtheta)`` (m, m, rad, in the pose's own frame) at
+        constant speed: the exact SE(2) exponential, with series expansions near zero rotation.
+        Anything but finite floats (NaN, inf, a numpy scalar) goes through ``Twist2d``, which
+        converts it or raises its ``InputError``; a result beyond a float raises ``InputError``
+        and leaves the pose where it was."""
+        # 0.0 when all three are finite and one is a float (x - x is NaN for NaN and inf)
+        zero = (dx - dx) + (dy - dy) + (dtheta - dtheta)
+        if type(zero) is not float or zero != 0.0:
+            dx, dy, dtheta = Twist2d(dx, dy, dtheta)
+        sin_theta = _sin(dtheta)
+        cos_theta = _cos(dtheta)
+        if abs(dtheta) < _SERIES_THRESHOLD:
+            theta_sq = dtheta * dtheta
+            s = 1.0 - theta_sq / 6.0 + theta_sq * theta_sq / 120.0
+            c = dtheta / 2.0 - dtheta * theta_sq / 24.0
+        else:
+            s = sin_theta / dtheta
+            # (1 - cos) / theta, in the half-angle form that does not cancel for small theta
+            sin_half = _sin(dtheta / 2.0)
+            c = 2.0 * sin_half * sin_half / dtheta
+        lx, ly = dx * s - dy * c, dx * c + dy * s
+        c0, s0 = self.cos, self.sin
+        cos = c0 * cos_theta - s0 * sin_theta
+        sin = c0 * sin_theta + s0 * cos_theta
+        x, y = self.x + lx * c0 - ly * s0, self.y + lx * s0 + ly * c0
+        if (x - x) + (y - y) != 0.0:  # NaN unless both are finite
+            _result("Pose2d.exp", x, y)  # raises its InputError
+        radians = _atan2(sin, cos)
+        self.x, self.y = x, y
+        self.heading = _PI if radians <= -_PI else radians
+        self.cos, self.sin = cos, sin
+        self._pose = None
 
 
 class ChassisSpeeds(_Triple):

@@ -7,7 +7,7 @@ speeds are tread speeds (m/s); motors are commanded at the wheel shaft in rad/s
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from typing import ClassVar, Generic, Protocol, Self, TypeVar
 
@@ -72,6 +72,12 @@ class Drivebase(Subsystem, Generic[W]):
         self._motors = tuple(motors)
         self._wheel_type = wheel_type
         self._kinematics = kinematics
+        # the wheel speeds of every drive() as a plain tuple: robotlib's kinematics build them
+        # without the NamedTuple
+        self._wheel_values: Callable[[ChassisSpeeds], tuple[float, ...]] = getattr(
+            kinematics, "_wheel_values", kinematics.to_wheel_speeds
+        )
+        self._strafes = self.holonomic
         self._wheel_radius = positive(f"{name}: wheel_radius", wheel_radius)
         self._inverse_radius = 1.0 / self._wheel_radius
         self._max_speed = min(m.max_velocity for m in motors) * self._wheel_radius
@@ -166,13 +172,16 @@ class Drivebase(Subsystem, Generic[W]):
         NaN or infinite components, or speeds so large their wheel speeds overflow, raise
         ``InputError`` naming this method and leave the motors untouched.
         """
-        asked = self._kinematics.to_wheel_speeds(speeds)
-        try:
-            wheels = asked.desaturate(self._max_wheel_speed)
-        except InputError:  # finite speeds so large that the wheel speeds overflow
-            raise InputError(
-                f"{type(self).__name__}.drive: {speeds!r} is out of range (wheel speeds {asked!r})"
-            ) from None
+        wheels = self._wheel_values(speeds)
+        high = self._max_wheel_speed
+        low = -high
+        within = True
+        for wheel in wheels:
+            if not low <= wheel <= high:  # over the limit, or NaN
+                asked = self._wheel_type(*wheels)
+                wheels = self._desaturated(speeds, asked)
+                within = wheels is asked
+                break
         inverse_radius = self._inverse_radius
         sent = []
         # zip without strict=True, whose keyword parsing costs as much as a motor command: the
@@ -180,11 +189,21 @@ class Drivebase(Subsystem, Generic[W]):
         for motor, wheel in zip(self._motors, wheels):  # noqa: B905
             motor.set_velocity(wheel * inverse_radius)
             sent.append(motor.command)  # as the motor took it (clamped)
-        if wheels is asked and (self.holonomic or speeds.vy == 0.0):
+        if within and (self._strafes or speeds._vy == 0.0):
             self._commanded = speeds
         else:
-            self._commanded = self._kinematics.to_chassis_speeds(wheels)
+            self._commanded = self._kinematics.to_chassis_speeds(wheels)  # type: ignore[arg-type]  # a plain tuple of the same wheels reads the same
         self._sent = sent
+
+    def _desaturated(self, speeds: ChassisSpeeds, asked: W) -> W:
+        """The wheel speeds ``asked`` for ``speeds`` scaled down together to ``max_wheel_speed``;
+        an ``InputError`` naming ``drive`` when they overflowed."""
+        try:
+            return asked.desaturate(self._max_wheel_speed)
+        except InputError:  # finite speeds so large that the wheel speeds overflow
+            raise InputError(
+                f"{type(self).__name__}.drive: {speeds!r} is out of range (wheel speeds {asked!r})"
+            ) from None
 
     def stop(self) -> None:
         """Command zero power to every motor."""

@@ -117,12 +117,14 @@ class MecanumKinematics:
 
     def to_wheel_speeds(self, speeds: ChassisSpeeds) -> MecanumWheelSpeeds:
         """Wheel tread speeds (m/s) for robot-frame chassis ``speeds``."""
-        vx, vy, omega = speeds._values()
+        return _new_tuple(MecanumWheelSpeeds, self._wheel_values(speeds))
+
+    def _wheel_values(self, speeds: ChassisSpeeds) -> tuple[float, float, float, float]:
+        """``to_wheel_speeds`` as a plain tuple, for a drive's every loop (a NamedTuple costs
+        more to build than the arithmetic)."""
+        vx, vy, omega = speeds._vx, speeds._vy, speeds._omega
         turn = self.k * omega
-        # tuple.__new__ skips the NamedTuple's Python __new__: a drivebase calls this every loop
-        return _new_tuple(
-            MecanumWheelSpeeds, (vx - vy - turn, vx + vy + turn, vx + vy - turn, vx - vy + turn)
-        )
+        return vx - vy - turn, vx + vy + turn, vx + vy - turn, vx - vy + turn
 
     def to_chassis_speeds(self, wheels: MecanumWheelSpeeds) -> ChassisSpeeds:
         """Robot-frame chassis speeds from wheel tread speeds (m/s): the least-squares inverse
@@ -160,9 +162,13 @@ class DifferentialKinematics:
 
     def to_wheel_speeds(self, speeds: ChassisSpeeds) -> DifferentialWheelSpeeds:
         """Side tread speeds (m/s) for robot-frame chassis ``speeds`` (``vy`` is ignored)."""
-        vx, _, omega = speeds._values()
+        return _new_tuple(DifferentialWheelSpeeds, self._wheel_values(speeds))
+
+    def _wheel_values(self, speeds: ChassisSpeeds) -> tuple[float, float]:
+        """``to_wheel_speeds`` as a plain tuple, for a drive's every loop."""
+        vx, omega = speeds._vx, speeds._omega
         turn = omega * self.track_width / 2.0
-        return DifferentialWheelSpeeds(vx - turn, vx + turn)
+        return vx - turn, vx + turn
 
     def to_chassis_speeds(self, wheels: DifferentialWheelSpeeds) -> ChassisSpeeds:
         """Robot-frame chassis speeds from side tread speeds (m/s); ``vy`` is always 0."""

@@ -43,6 +43,7 @@ class ZeroPowerBehavior(Enum):
 # The modes as module constants for the commands of every loop: in Python 3.11 a member read from
 # its Enum class goes through EnumType.__getattr__, several times the cost of a global.
 _POWER, _VELOCITY = ControlMode.POWER, ControlMode.VELOCITY
+_PI, _NEG_PI = math.pi, -math.pi
 
 
 class Device(ABC):  # noqa: B024 (a common base, abstract only through its subclasses)
@@ -273,7 +274,10 @@ class Imu(Device):
         """``raw_heading + angular_velocity * latency`` (rad, not wrapped after the projection):
         the raw heading brought forward by the reading's age at the measured yaw rate, what an
         odometry reads every loop (in one call rather than three property reads)."""
-        return wrap_angle(self._raw_heading()) + self._raw_angular_velocity() * self._raw_latency()
+        heading = self._raw_heading()
+        if type(heading) is not float or not _NEG_PI < heading <= _PI:  # else wrapped already
+            heading = wrap_angle(heading)
+        return heading + self._raw_angular_velocity() * self._raw_latency()
 
     def reset_heading(self, heading: float = 0.0) -> None:
         """Declare the current heading to be ``heading`` rad."""

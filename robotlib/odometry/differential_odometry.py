@@ -8,8 +8,9 @@ from typing import TYPE_CHECKING
 
 from robotlib.clock import Clock
 from robotlib.errors import ConfigError, InputError
-from robotlib.geometry import Pose2d
+from robotlib.geometry import Pose2d, _MovingPose
 from robotlib.hardware.devices import Device, Encoder, Imu, Motor
+from robotlib.odometry._base import OdometryBase
 from robotlib.odometry._checks import check_pose, check_supplier, raw_distance_of
 from robotlib.odometry.heading import (
     IMU,
@@ -28,7 +29,7 @@ DistanceSupplier = Callable[[], float]
 _ORIGIN = Pose2d()
 
 
-class DifferentialOdometry:
+class DifferentialOdometry(OdometryBase):
     """Odometry for a drive that cannot strafe: a ``left`` wheel at y = +track_width/2 and a
     ``right`` wheel at y = -track_width/2, each a supplier of rolled distance (m).
 
@@ -44,7 +45,7 @@ class DifferentialOdometry:
     spelling, still means ``imu=<supplier>``.)
     """
 
-    __slots__ = ("_left", "_right", "_imu", "_track_width", "_pose", "_last_left", "_last_right")
+    __slots__ = ("_left", "_right", "_imu", "_track_width", "_last_left", "_last_right")
 
     def __init__(
         self,
@@ -75,7 +76,7 @@ class DifferentialOdometry:
             clock=clock,
             imu_scale=imu_scale,
         )
-        self._pose = _ORIGIN
+        self._moving = _MovingPose(_ORIGIN)
         self.reset_pose(check_pose(f"{name}: initial_pose", initial_pose))
 
     @classmethod
@@ -128,16 +129,10 @@ class DifferentialOdometry:
         """True when the heading comes (at least partly) from a sensor rather than the wheels."""
         return self._imu is not None
 
-    @property
-    def pose(self) -> Pose2d:
-        """The estimated field pose after the last update."""
-        return self._pose
-
-    def update(self) -> Pose2d:
-        """Read the wheels (and heading), move the pose by the motion since the last update."""
+    def _advance(self) -> None:
         imu = self._imu
         heading = None if imu is None else imu.reading()
-        return self.update_from_distances(self._left(), self._right(), heading)
+        self._move(self._left(), self._right(), heading)
 
     def update_from_distances(
         self, left: float, right: float, heading: float | None = None
@@ -145,20 +140,23 @@ class DifferentialOdometry:
         """Update from absolute wheel readings (m, same origin as the suppliers') and, when this
         odometry has a heading sensor, its absolute ``heading`` reading (rad; required then,
         refused otherwise). NaN raises ``ValueError`` and leaves the pose unchanged."""
+        self._move(left, right, heading)
+        return self._moving.pose()
+
+    def _move(self, left: float, right: float, heading: float | None) -> None:
         if not (math.isfinite(left) and math.isfinite(right)):
             finite("DifferentialOdometry: left wheel distance", left)
             finite("DifferentialOdometry: right wheel distance", right)
         d_left = left - self._last_left
         d_right = right - self._last_right
         dtheta = (d_right - d_left) / self._track_width
+        moving = self._moving
         if self._imu is None:
             refuse_heading("DifferentialOdometry", heading)
         else:
-            dtheta = self._imu.step(self._pose.heading, dtheta, heading)
-        # exp(Twist2d(...)) without checking again
-        self._pose = self._pose._exp_floats((d_left + d_right) / 2.0, 0.0, dtheta)
+            dtheta = self._imu.step(moving.heading, dtheta, heading)
+        moving.move((d_left + d_right) / 2.0, 0.0, dtheta)
         self._last_left, self._last_right = left, right
-        return self._pose
 
     def reset_pose(self, pose: Pose2d = _ORIGIN) -> None:
         """Declare the robot to be at ``pose`` now; the current wheel (and heading) readings
@@ -169,13 +167,13 @@ class DifferentialOdometry:
         finite("DifferentialOdometry: right wheel distance", right)
         if self._imu is not None:
             self._imu.reset(pose.heading)
-        self._pose = pose
+        self._moving.set(pose)
         self._last_left, self._last_right = left, right
 
     def __repr__(self) -> str:
         return (
             f"DifferentialOdometry(track_width={self._track_width!r}, heading from "
-            f"{self.heading_source}, pose={self._pose!r})"
+            f"{self.heading_source}, pose={self.pose!r})"
         )
 
 

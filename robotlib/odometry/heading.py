@@ -43,6 +43,7 @@ FUSED = "fused"
 HEADING_SOURCES = (WHEELS, IMU, FUSED)
 #: The complementary filter's default time constant (s) for ``heading: fused``.
 DEFAULT_FUSION_TIME_CONSTANT = 0.2
+_PI, _NEG_PI = math.pi, -math.pi
 
 
 def imu_reading(imu: Imu) -> HeadingReading:
@@ -151,11 +152,11 @@ class ImuHeading:
                 f"{self._name}: this odometry takes its heading from a sensor; an update from "
                 "explicit readings needs the heading reading too"
             )
-        if type(reading) is not float or not math.isfinite(reading):
+        if type(reading) is not float or reading - reading != 0.0:  # not a finite float
             # checked in full (and its message built) only off the every-loop path
             reading = finite(f"{self._name}: heading", reading)
         change = reading - self._last
-        if not -math.pi < change <= math.pi:
+        if not _NEG_PI < change <= _PI:
             try:
                 change = wrap_angle(change)
             except InputError:
@@ -164,8 +165,11 @@ class ImuHeading:
         self._turned += change
         measured = self._base + self._scale * self._turned
         if not self._fused:
+            turn = measured - previous
+            if _NEG_PI < turn <= _PI:  # wrapped already: wrap_angle would return it as it is
+                return turn
             try:
-                return wrap_angle(measured - previous)
+                return wrap_angle(turn)
             except InputError:
                 raise self._out_of_range(reading, 0.0) from None
         now = self._clock.now()

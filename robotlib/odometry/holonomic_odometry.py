@@ -9,8 +9,9 @@ from typing import TYPE_CHECKING
 
 from robotlib.clock import Clock
 from robotlib.errors import ConfigError
-from robotlib.geometry import Pose2d
+from robotlib.geometry import Pose2d, _MovingPose
 from robotlib.hardware.devices import Encoder, Imu
+from robotlib.odometry._base import OdometryBase
 from robotlib.odometry._checks import check_pose, check_supplier, raw_distance_of
 from robotlib.odometry.heading import HeadingReading, imu_heading, refuse_heading, source_of
 from robotlib.validation import finite, positive
@@ -25,7 +26,7 @@ DistanceSupplier = Callable[[], float]
 _ORIGIN = Pose2d()
 
 
-class HolonomicOdometry:
+class HolonomicOdometry(OdometryBase):
     """Three-dead-wheel odometry (FTCLib's ``HolonomicOdometry``), in the project frame.
 
     Wheels: ``left`` at y = +track_width/2 and ``right`` at y = -track_width/2, both rolling
@@ -54,7 +55,6 @@ class HolonomicOdometry:
         "_perpendicular",
         "_track_width",
         "_offset",
-        "_pose",
         "_last_left",
         "_last_right",
         "_last_perpendicular",
@@ -90,7 +90,7 @@ class HolonomicOdometry:
             clock=clock,
             imu_scale=imu_scale,
         )
-        self._pose = _ORIGIN
+        self._moving = _MovingPose(_ORIGIN)
         self.reset_pose(check_pose(f"{name}: initial_pose", initial_pose))
 
     @classmethod
@@ -139,23 +139,15 @@ class HolonomicOdometry:
         """Where the heading comes from: ``"wheels"``, ``"imu"`` or ``"fused"``."""
         return source_of(self._imu)
 
-    @property
-    def pose(self) -> Pose2d:
-        """The estimated field pose after the last update."""
-        return self._pose
-
     def _read(self) -> tuple[float, float, float]:
         left, right, perpendicular = self._left(), self._right(), self._perpendicular()
         _check_readings(left, right, perpendicular)
         return left, right, perpendicular
 
-    def update(self) -> Pose2d:
-        """Read the wheels (and heading), move the pose by the motion since the last update."""
+    def _advance(self) -> None:
         imu = self._imu
         heading = None if imu is None else imu.reading()
-        return self.update_from_distances(
-            self._left(), self._right(), self._perpendicular(), heading
-        )
+        self._move(self._left(), self._right(), self._perpendicular(), heading)
 
     def update_from_distances(
         self, left: float, right: float, perpendicular: float, heading: float | None = None
@@ -164,22 +156,26 @@ class HolonomicOdometry:
         odometry has a heading sensor, its absolute ``heading`` reading (rad; required then,
         refused otherwise); for tests and custom sources. A NaN or infinite reading raises
         ``ValueError`` naming it and leaves the pose unchanged."""
+        self._move(left, right, perpendicular, heading)
+        return self._moving.pose()
+
+    def _move(self, left: float, right: float, perpendicular: float, heading: float | None) -> None:
         if not (_isfinite(left) and _isfinite(right) and _isfinite(perpendicular)):
             _check_readings(left, right, perpendicular)  # raises its ValueError
         d_left = left - self._last_left
         d_right = right - self._last_right
         dtheta = (d_right - d_left) / self._track_width
+        moving = self._moving
         if self._imu is None:
             refuse_heading("HolonomicOdometry", heading)
         else:
-            dtheta = self._imu.step(self._pose.heading, dtheta, heading)
-        self._pose = self._pose._exp_floats(  # exp(Twist2d(...)) without checking again
+            dtheta = self._imu.step(moving.heading, dtheta, heading)
+        moving.move(
             (d_left + d_right) / 2.0,
             (perpendicular - self._last_perpendicular) - self._offset * dtheta,
             dtheta,
         )
         self._last_left, self._last_right, self._last_perpendicular = left, right, perpendicular
-        return self._pose
 
     def reset_pose(self, pose: Pose2d = _ORIGIN) -> None:
         """Declare the robot to be at ``pose`` now; the current readings become the reference,
@@ -188,14 +184,14 @@ class HolonomicOdometry:
         readings = self._read()
         if self._imu is not None:
             self._imu.reset(pose.heading)
-        self._pose = pose
+        self._moving.set(pose)
         self._last_left, self._last_right, self._last_perpendicular = readings
 
     def __repr__(self) -> str:
         return (
             f"HolonomicOdometry(track_width={self._track_width!r}, "
             f"perpendicular_offset={self._offset!r}, heading from {self.heading_source}, "
-            f"pose={self._pose!r})"
+            f"pose={self.pose!r})"
         )
 
 

@@ -8,6 +8,7 @@ from typing import Protocol, runtime_checkable
 from robotlib.command import Subsystem
 from robotlib.errors import InputError
 from robotlib.geometry import Pose2d
+from robotlib.odometry._base import loop_access
 
 _ORIGIN = Pose2d()
 
@@ -41,6 +42,8 @@ class OdometrySubsystem(Subsystem):
                 f"got {odometry!r}"
             )
         self._odometry = odometry
+        # robotlib's odometries update and log from their float pose, building no Pose2d a loop
+        self._advance, self._moving = loop_access(odometry)
 
     @property
     def odometry(self) -> Odometry:
@@ -62,12 +65,15 @@ class OdometrySubsystem(Subsystem):
 
     def periodic(self) -> None:
         """Update the pose from the wheels; called by the scheduler every loop."""
-        self._odometry.update()
+        self._advance()
 
     def log_values(self) -> Mapping[str, float]:
         """The estimated pose: ``est_x``, ``est_y`` (m), ``est_heading`` (rad)."""
-        x, y, heading = self._odometry.pose._components()
-        return {"est_x": x, "est_y": y, "est_heading": heading}
+        moving = self._moving
+        if moving is None:
+            x, y, heading = self._odometry.pose._components()
+            return {"est_x": x, "est_y": y, "est_heading": heading}
+        return {"est_x": moving.x, "est_y": moving.y, "est_heading": moving.heading}
 
     def log_units(self) -> Mapping[str, str]:
         return {"est_x": "m", "est_y": "m", "est_heading": "rad"}

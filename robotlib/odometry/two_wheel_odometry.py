@@ -7,8 +7,9 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from robotlib.errors import ConfigError
-from robotlib.geometry import Pose2d
+from robotlib.geometry import Pose2d, _MovingPose
 from robotlib.hardware.devices import Encoder, Imu
+from robotlib.odometry._base import OdometryBase
 from robotlib.odometry._checks import check_pose, check_supplier, raw_distance_of
 from robotlib.odometry.heading import IMU, HeadingReading, ImuHeading, heading_reading
 from robotlib.validation import finite
@@ -21,7 +22,7 @@ DistanceSupplier = Callable[[], float]
 _ORIGIN = Pose2d()
 
 
-class TwoWheelOdometry:
+class TwoWheelOdometry(OdometryBase):
     """Two-dead-wheel odometry with the heading from an IMU, as Road Runner's two-wheel localiser.
 
     Wheels: ``parallel`` at y = ``parallel_offset`` (signed, m toward +y from the centre of
@@ -45,7 +46,6 @@ class TwoWheelOdometry:
         "_imu",
         "_parallel_offset",
         "_perpendicular_offset",
-        "_pose",
         "_last_parallel",
         "_last_perpendicular",
     )
@@ -67,7 +67,7 @@ class TwoWheelOdometry:
         self._imu = ImuHeading(name, IMU, heading_reading(name, imu), imu_scale=imu_scale)
         self._parallel_offset = finite(f"{name}: parallel_offset", parallel_offset)
         self._perpendicular_offset = finite(f"{name}: perpendicular_offset", perpendicular_offset)
-        self._pose = _ORIGIN
+        self._moving = _MovingPose(_ORIGIN)
         self.reset_pose(check_pose(f"{name}: initial_pose", initial_pose))
 
     @classmethod
@@ -110,16 +110,8 @@ class TwoWheelOdometry:
         """Always ``"imu"``: two dead wheels cannot tell a turn from a strafe."""
         return IMU
 
-    @property
-    def pose(self) -> Pose2d:
-        """The estimated field pose after the last update."""
-        return self._pose
-
-    def update(self) -> Pose2d:
-        """Read the wheels and the IMU, move the pose by the motion since the last update."""
-        return self.update_from_distances(
-            self._parallel(), self._perpendicular(), self._imu.reading()
-        )
+    def _advance(self) -> None:
+        self._move(self._parallel(), self._perpendicular(), self._imu.reading())
 
     def update_from_distances(
         self, parallel: float, perpendicular: float, heading: float
@@ -127,15 +119,19 @@ class TwoWheelOdometry:
         """Update from absolute readings: wheel distances (m, the suppliers' origin) and the
         IMU's heading (rad, its own origin). NaN raises ``ValueError`` naming the reading and
         leaves the pose unchanged."""
+        self._move(parallel, perpendicular, heading)
+        return self._moving.pose()
+
+    def _move(self, parallel: float, perpendicular: float, heading: float) -> None:
         _check_readings(parallel, perpendicular)
-        dtheta = self._imu.step(self._pose.heading, 0.0, heading)
-        self._pose = self._pose._exp_floats(  # exp(Twist2d(...)) without checking again
+        moving = self._moving
+        dtheta = self._imu.step(moving.heading, 0.0, heading)
+        moving.move(
             (parallel - self._last_parallel) + self._parallel_offset * dtheta,
             (perpendicular - self._last_perpendicular) - self._perpendicular_offset * dtheta,
             dtheta,
         )
         self._last_parallel, self._last_perpendicular = parallel, perpendicular
-        return self._pose
 
     def reset_pose(self, pose: Pose2d = _ORIGIN) -> None:
         """Declare the robot to be at ``pose`` now; the current readings become the reference."""
@@ -143,13 +139,13 @@ class TwoWheelOdometry:
         parallel, perpendicular = self._parallel(), self._perpendicular()
         _check_readings(parallel, perpendicular)
         self._imu.reset(pose.heading)
-        self._pose = pose
+        self._moving.set(pose)
         self._last_parallel, self._last_perpendicular = parallel, perpendicular
 
     def __repr__(self) -> str:
         return (
             f"TwoWheelOdometry(parallel_offset={self._parallel_offset!r}, "
-            f"perpendicular_offset={self._perpendicular_offset!r}, pose={self._pose!r})"
+            f"perpendicular_offset={self._perpendicular_offset!r}, pose={self.pose!r})"
         )
 
 
