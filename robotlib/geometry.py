@@ -623,14 +623,15 @@ class _MovingPose:
             dx, dy, dtheta = Twist2d(dx, dy, dtheta)
         sin_theta = _sin(dtheta)
         cos_theta = _cos(dtheta)
-        if abs(dtheta) < _SERIES_THRESHOLD:
+        # x * 0.5 is x / 2.0 exactly, and cheaper
+        if -_SERIES_THRESHOLD < dtheta < _SERIES_THRESHOLD:
             theta_sq = dtheta * dtheta
             s = 1.0 - theta_sq / 6.0 + theta_sq * theta_sq / 120.0
-            c = dtheta / 2.0 - dtheta * theta_sq / 24.0
+            c = dtheta * 0.5 - dtheta * theta_sq / 24.0
         else:
             s = sin_theta / dtheta
             # (1 - cos) / theta, in the half-angle form that does not cancel for small theta
-            sin_half = _sin(dtheta / 2.0)
+            sin_half = _sin(dtheta * 0.5)
             c = 2.0 * sin_half * sin_half / dtheta
         lx, ly = dx * s - dy * c, dx * c + dy * s
         c0, s0 = self.cos, self.sin

@@ -92,6 +92,9 @@ class CommandScheduler:
         self._subsystem_tuple: tuple[Subsystem, ...] = ()
         self._defaults: tuple[tuple[Subsystem, Command], ...] = ()
         self._scheduled: dict[Command, tuple[Subsystem, ...]] = {}
+        #: ``_scheduled``'s commands as a tuple, kept by every change to it: ``run()`` walks a
+        #: snapshot of them every loop, and a copy a loop costs as much as a command's execute.
+        self._scheduled_tuple: tuple[Command, ...] = ()
         self._requirements: dict[Subsystem, Command] = {}
         self._composed: weakref.WeakSet[Command] = weakref.WeakSet()
         self._default_loop = EventLoop()
@@ -231,7 +234,11 @@ class CommandScheduler:
             raise CommandError(
                 "CommandScheduler.run_subsystems() called from inside a command, hook or run()"
             )
-        self._periodic()
+        simulation = self._simulation  # _periodic() written out: the runner calls this every loop
+        for subsystem in self._subsystem_tuple:
+            subsystem.periodic()
+            if simulation:
+                subsystem.simulation_periodic()
         self._subsystems_ran = True
 
     def _periodic(self) -> None:
@@ -247,7 +254,7 @@ class CommandScheduler:
         enabled = self._enabled
         self._depth += 1
         try:
-            for command in tuple(self._scheduled):
+            for command in self._scheduled_tuple:
                 if command not in self._scheduled:
                     continue
                 if not enabled and not command.runs_when_disabled():
@@ -316,7 +323,7 @@ class CommandScheduler:
 
     def get_scheduled_commands(self) -> tuple[Command, ...]:
         """The scheduled commands, in the order they execute."""
-        return tuple(self._scheduled)
+        return self._scheduled_tuple
 
     def requiring(self, subsystem: Subsystem) -> Command | None:
         """The scheduled command that requires ``subsystem``, or None."""
@@ -416,6 +423,7 @@ class CommandScheduler:
         for holder in holders:
             self._end(holder, True, command)
         self._scheduled[command] = requirements
+        self._scheduled_tuple = tuple(self._scheduled)
         for subsystem in requirements:
             self._requirements[subsystem] = command
         command.initialize()
@@ -443,6 +451,7 @@ class CommandScheduler:
             for subsystem in self._scheduled.pop(command, ()):
                 if self._requirements.get(subsystem) is command:
                     del self._requirements[subsystem]
+            self._scheduled_tuple = tuple(self._scheduled)
 
     # ---------------------------------------------------------------------------- subsystems
 

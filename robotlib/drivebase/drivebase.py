@@ -70,6 +70,7 @@ class Drivebase(Subsystem, Generic[W]):
         if len({id(m) for m in motors}) != len(motors):
             raise InputError(f"{name}: each wheel needs its own motor, got {list(motors)}")
         self._motors = tuple(motors)
+        self._wheel_indices = range(len(self._motors))
         self._wheel_type = wheel_type
         self._kinematics = kinematics
         # the wheel speeds of every drive() as a plain tuple: robotlib's kinematics build them
@@ -183,11 +184,11 @@ class Drivebase(Subsystem, Generic[W]):
                 within = wheels is asked
                 break
         inverse_radius = self._inverse_radius
-        sent = []
-        # zip without strict=True, whose keyword parsing costs as much as a motor command: the
-        # wheel-speed tuple has one entry per motor by construction
-        for motor, wheel in zip(self._motors, wheels):  # noqa: B905
-            motor.set_velocity(wheel * inverse_radius)
+        motors, sent = self._motors, []
+        # indexed: a zip() costs as much to build as half a motor command (one wheel per motor)
+        for i in self._wheel_indices:
+            motor = motors[i]
+            motor.set_velocity(wheels[i] * inverse_radius)
             sent.append(motor.command)  # as the motor took it (clamped)
         if within and (self._strafes or speeds._vy == 0.0):
             self._commanded = speeds
@@ -243,8 +244,16 @@ class Drivebase(Subsystem, Generic[W]):
     def commanded_speeds(self) -> ChassisSpeeds:
         """The robot-frame speeds the motors are commanded to (zero after ``stop()`` and once
         the run has stopped the motors)."""
-        if [motor.command for motor in self._motors] != self._sent:
-            self._take_motor_commands()
+        return self._current_commanded()
+
+    def _current_commanded(self) -> ChassisSpeeds:
+        """``commanded_speeds``, taking the motors' commands first if they changed behind the
+        drive's back (a plain loop: a list comprehension costs twice as much, every loop)."""
+        motors, sent = self._motors, self._sent
+        for i in self._wheel_indices:
+            if motors[i].command != sent[i]:
+                self._take_motor_commands()
+                break
         return self._commanded
 
     def _take_motor_commands(self) -> None:
@@ -257,11 +266,8 @@ class Drivebase(Subsystem, Generic[W]):
 
     def log_values(self) -> Mapping[str, float]:
         """The commanded speeds: ``cmd_vx``, ``cmd_vy`` (m/s), ``cmd_omega`` (rad/s)."""
-        # commanded_speeds without its property call: logged every loop
-        if [motor.command for motor in self._motors] != self._sent:
-            self._take_motor_commands()
-        vx, vy, omega = self._commanded._values()
-        return {"cmd_vx": vx, "cmd_vy": vy, "cmd_omega": omega}
+        commanded = self._current_commanded()  # logged every loop: no property call
+        return {"cmd_vx": commanded._vx, "cmd_vy": commanded._vy, "cmd_omega": commanded._omega}
 
     def log_units(self) -> Mapping[str, str]:
         return {"cmd_vx": "m/s", "cmd_vy": "m/s", "cmd_omega": "rad/s"}
