@@ -331,6 +331,48 @@ def test_subsystem_updates_every_scheduler_run() -> None:
         OdometrySubsystem(object())
 
 
+def test_the_pose_read_is_the_one_update_returned_until_the_next_update() -> None:
+    robot = Robot()
+    odometry = holonomic_for(robot)
+    robot.move(0.3, 0.0, 0.5, 0.2)
+    pose = odometry.update()
+    assert odometry.pose is pose and type(pose) is Pose2d
+    robot.move(0.3, 0.0, 0.5, 0.2)
+    OdometrySubsystem(odometry).periodic()
+    assert odometry.pose != pose  # the subsystem moved the same odometry
+    assert_pose(odometry.pose, robot.pose)
+    start = Pose2d(1.0, 2.0, 0.5)
+    odometry.reset_pose(start)
+    assert odometry.pose is start
+
+
+def test_the_subsystem_runs_an_odometry_subclass_own_update_and_pose() -> None:
+    class Counting(HolonomicOdometry):
+        __slots__ = ("updates",)
+
+        def update(self) -> Pose2d:
+            self.updates = getattr(self, "updates", 0) + 1
+            return super().update()
+
+    class Shifted(HolonomicOdometry):
+        __slots__ = ()
+
+        @property
+        def pose(self) -> Pose2d:
+            return super().pose.transform_by(Pose2d(1.0, 0.0, 0.0))
+
+    robot = Robot()
+    kwargs = {"track_width": robot.track_width, "perpendicular_offset": robot.offset}
+    readings = (lambda: robot.left, lambda: robot.right, lambda: robot.perpendicular)
+    counting = OdometrySubsystem(Counting(*readings, **kwargs))
+    shifted = OdometrySubsystem(Shifted(*readings, **kwargs))
+    robot.move(0.2, 0.0, 0.0, 1.0)
+    CommandScheduler.get_instance().run()
+    assert counting.odometry.updates == 1  # type: ignore[attr-defined]  # Counting's own
+    assert counting.log_values() == pytest.approx({"est_x": 0.2, "est_y": 0.0, "est_heading": 0.0})
+    assert shifted.log_values() == pytest.approx({"est_x": 1.2, "est_y": 0.0, "est_heading": 0.0})
+
+
 class FakeEncoder(Encoder):
     def __init__(self, name: str, ticks_per_rev: float, wheel_radius: float, inverted: bool):
         super().__init__(name, ticks_per_rev, wheel_radius, inverted)

@@ -193,7 +193,7 @@ class Drivebase(Subsystem, Generic[W]):
         if within and (self._strafes or speeds._vy == 0.0):
             self._commanded = speeds
         else:
-            self._commanded = self._kinematics.to_chassis_speeds(wheels)  # type: ignore[arg-type]  # a plain tuple of the same wheels reads the same
+            self._commanded = self._kinematics.to_chassis_speeds(self._wheel_type(*wheels))
         self._sent = sent
 
     def _desaturated(self, speeds: ChassisSpeeds, asked: W) -> W:
