@@ -156,10 +156,19 @@ class SimBackend(Backend):
             self.advance_to(now)
         elif now > plant.time:  # every loop's case: nothing else to step
             plant.advance_to(now)
-        self._roll_dead_wheels()
+        # The dead wheels roll the odometer's increment since the last read and are read
+        # (``_roll_dead_wheels``, then each one sampled), in one call each: every loop's case.
+        x, y, theta = self._odometer
+        x0, y0, theta0 = self._travel
+        self._travel = (x, y, theta)
+        dx, dy, dtheta = x - x0, y - y0, theta - theta0
         for encoder in self._encoder_list:
-            encoder.sample()
-        self._sample_imus()
+            encoder.roll_and_sample(dx, dy, dtheta)
+        # ``_sample_imus``, inline
+        heading, rate = plant._theta, plant.yaw_rate if plant._pushes else plant._omega
+        elapsed = plant.time - self._start_time
+        for imu in self._imu_list:
+            imu.sample(heading, rate, elapsed)
         if self._trace_enabled:
             self.trace.append((now, plant.x, plant.y, plant.wrapped_heading))
 

@@ -55,6 +55,26 @@ def test_dead_wheel_measures_its_contact_point_along_its_direction():
     assert perp.true_travel == pytest.approx(0.3 - 0.1)
 
 
+@pytest.mark.parametrize("lifted", [False, True])
+def test_roll_and_sample_is_a_roll_then_a_sample(lifted):
+    """The backend's one call a read draws the same slip and noise as the two calls."""
+    options = {"mount": DeadWheelMount(0.05, 0.2, 0.3), "slip": 0.01, "noise": 0.002}
+    one = encoder(rng=random.Random(7), **options)
+    two = encoder(rng=random.Random(7), **options)
+    one.lifted = two.lifted = lifted
+    for step in range(50):
+        increment = (0.003 * math.sin(step), 0.001 * step, 0.02 * math.cos(step))
+        one.roll_and_sample(*increment)
+        two.roll(*increment)
+        two.sample()
+        assert (one.ticks, one.true_travel, one.measured_travel) == (
+            two.ticks,
+            two.true_travel,
+            two.measured_travel,
+        )
+    assert (one.true_travel == 0.0) is lifted
+
+
 @pytest.mark.parametrize(
     ("reversed_", "inverted", "raw", "ticks"),
     [

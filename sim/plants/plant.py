@@ -29,6 +29,8 @@ from robotlib.hardware.devices import ControlMode
 from sim.plants.kinematics import WheelJacobian
 
 _SERIES = 1e-6
+#: Read once: ``math.sin`` is a global and an attribute read a call; ``_move`` runs every loop.
+_sin, _cos = math.sin, math.cos
 _TWO_PI = 2.0 * math.pi
 
 
@@ -352,11 +354,11 @@ class Plant(ABC):
         travel[1] += dy
         travel[2] += dtheta
         half = 0.5 * dtheta
-        chord = 1.0 - half * half / 6.0 if -_SERIES < half < _SERIES else math.sin(half) / half
+        chord = 1.0 - half * half / 6.0 if -_SERIES < half < _SERIES else _sin(half) / half
         theta = self._theta
         mean = theta + half
-        c = math.cos(mean) * chord
-        s = math.sin(mean) * chord
+        c = _cos(mean) * chord
+        s = _sin(mean) * chord
         self._x += c * dx - s * dy
         self._y += s * dx + c * dy
         self._theta = theta + dtheta

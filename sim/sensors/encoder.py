@@ -94,5 +94,19 @@ class SimEncoder(Encoder):
             travel += self.noise * next(self._deviates)
         self._raw = _round(travel * self._ticks_per_metre)
 
+    def roll_and_sample(self, dx: float, dy: float, dtheta: float) -> None:
+        """``roll(dx, dy, dtheta)`` then ``sample()`` in one call: the backend's every read."""
+        travel = self.measured_travel
+        if not self.lifted:
+            cx, cy, cw = self._coefficients
+            increment = cx * dx + cy * dy + cw * dtheta
+            self.true_travel += increment
+            if self.slip and increment:
+                increment += self.slip * sqrt(abs(increment)) * next(self._deviates)
+            self.measured_travel = travel = travel + increment
+        if self.noise:
+            travel += self.noise * next(self._deviates)
+        self._raw = _round(travel * self._ticks_per_metre)
+
     def _raw_ticks(self) -> int:
         return self._raw

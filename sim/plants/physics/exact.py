@@ -14,7 +14,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import astuple
 from math import sqrt
-from typing import NamedTuple
 
 from sim.plants.physics.body import Body
 from sim.plants.physics.exact_axis import AxisCoefficients, axis_coefficients
@@ -27,35 +26,10 @@ EXACT_MAX_STEP = 0.02
 Vector = tuple[float, float, float]
 
 
-class _ExactWheel(NamedTuple):
-    """What the exact steps read of a wheel (its motor's constants are every wheel's there): its
-    Jacobian row over the wheel radius, so that its speed (rad/s) is the row times the chassis
-    velocity (m/s, m/s, rad/s) and the angle it turns (rad) the row times the chassis' travel."""
-
-    jx: float
-    jy: float
-    jw: float
-    bit: int  #: 1 << the wheel's index: its place in a ``friction_table`` index
-
-
-class _ExactMotor(NamedTuple):
-    """The motor constants the exact steps read, the same for every wheel there."""
-
-    ke: float  #: V per rad/s
-    inv_res: float  #: 1 / ohm
-    kp: float  #: V per rad/s
-    ki: float  #: V per rad
-    kfp: float  #: kf + kp (V per rad/s)
-
-
 #: The start of an exact step: each wheel's speed (rad/s), the wheels rolling forward (bit ``i``
 #: set for wheel ``i``: the ``friction_table`` index) and the loops' integrators summed through
 #: J^T.
 _ExactStart = tuple[list[float], int, Vector]
-
-#: An exact step's chassis motion (``ExactSteps._axes``): the end velocity (m/s, m/s, rad/s), the
-#: travel (robot frame, m, m, rad) and the summed integrators at the end.
-Axes = tuple[float, float, float, float, float, float, Vector]
 
 #: The end of an exact step: the chassis velocity (m/s, m/s, rad/s), its travel over the step
 #: (robot frame, m, m, rad), the bus voltage (V) under the motors' load and each wheel's speed
@@ -132,12 +106,17 @@ class ExactSteps:
         self.friction = any(wheel.rolling_resistance > 0.0 for wheel in wheels)
         self.holonomic = body.holonomic
         inv_r = self.inv_r
+        #: Per wheel (plain tuples: a NamedTuple unpacks through its iterator), its Jacobian row
+        #: over the wheel radius (its speed in rad/s is the row times the chassis velocity, the
+        #: angle it turns the row times the chassis' travel) and ``1 << i``, its place in a
+        #: ``friction_table`` index.
         self.wheels = tuple(
-            _ExactWheel(w.jx * inv_r, w.jy * inv_r, w.jw * inv_r, 1 << i)
-            for i, w in enumerate(wheels)
+            (w.jx * inv_r, w.jy * inv_r, w.jw * inv_r, 1 << i) for i, w in enumerate(wheels)
         )
         w = wheels[0]
-        self.motor = _ExactMotor(w.ke, w.inv_res, w.kp, w.ki, w.kf + w.kp)
+        #: The motor constants, every wheel's: ke (V per rad/s), 1 / R (1 / ohm), kp (V per
+        #: rad/s), ki (V per rad) and kf + kp (V per rad/s).
+        self.motor = (w.ke, w.inv_res, w.kp, w.ki, w.kf + w.kp)
         self.current_limit = w.current_limit  #: A
         #: The battery's open-circuit voltage (V), its square and four times its resistance.
         v, resistance = motors.open_circuit, motors.resistance
@@ -206,13 +185,18 @@ class ExactSteps:
     def step(self, h: float, vx: float, vy: float, w: float, high: float) -> ExactEnd | None:
         """One exact step of ``h`` s from the chassis velocity ``(vx, vy, w)`` (m/s, m/s, rad/s)
         at bus voltage ``high`` V, or None (state untouched) when it would leave the common
-        case."""
+        case.
+
+        In plain floats, every control loop: the largest current with which no tread force can
+        exceed its traction, the Coriolis rotation, then the chassis' motion (each axis' end
+        speed and travel, linear in its start speed, the summed integrators, its target and the
+        friction; dZ/dt = U - delta v on each axis), whose wheels ``_end`` checks. A step in
+        which wheels cross zero is taken again with their friction reversed at the crossing."""
         if h != self._h:
             self._h, self._now = h, self._coefficients(h)
         start = self.next or self._start(vx, vy, w)
         if start is None:
             return None  # a wheel at rest: let the sub-steps decide whether it sticks
-        # The largest current with which no tread force can exceed its traction.
         base, kx, ky = self.traction_bound
         limit = base - kx * abs(w * vy) - ky * abs(w * vx)
         if limit > self.current_limit:
@@ -220,15 +204,44 @@ class ExactSteps:
         elif limit < 0.0:
             return None  # the Coriolis terms alone could overdrive a wheel
         if w != 0.0 and self.holonomic:
-            vx, vy, w = self.body.coriolis(h, vx, vy, w)
-        friction = self.friction_table[start[1]]
-        end = self._end(self._axes(vx, vy, w, start[2], friction), start, limit, None, high)
-        if end.__class__ is not list:
-            return end
-        # Wheels cross zero within the step: their friction reverses there.
-        friction, crossed = self._reversed(start[0], friction, end)
-        end = self._end(self._axes(vx, vy, w, start[2], friction), start, limit, crossed, high)
-        return None if end.__class__ is list else end
+            body = self.body
+            if body.diagonal:  # ``Body.coriolis`` on a diagonal mass matrix, inline
+                rate_x, rate_y = body.coriolis_rates
+                p = rate_x * h * w
+                q = rate_y * h * w
+                bx = vx + p * vy
+                by = vy - q * vx
+                inv_det = 1.0 / (1.0 + p * q)
+                vx, vy = (bx + p * by) * inv_det, (by - q * bx) * inv_det
+            else:
+                vx, vy, w = body.coriolis(h, vx, vy, w)
+        zx, zy, zw = start[2]
+        fx, fy, fw = self.friction_table[start[1]]
+        ux, uy, uw = self.targets
+        dx, dy, dw = self.deltas
+        coefficients = self._now
+        crossed = None  # then the wheels (bits) whose friction reverses within the step
+        while True:
+            vv, vz, vu, vf, qv, qz, qu, qf = coefficients[0]
+            vx1 = vv * vx + vz * zx + vu * ux + vf * fx
+            qx = qv * vx + qz * zx + qu * ux + qf * fx
+            if self.holonomic:
+                vv, vz, vu, vf, qv, qz, qu, qf = coefficients[1]
+                vy1 = vv * vy + vz * zy + vu * uy + vf * fy
+                qy = qv * vy + qz * zy + qu * uy + qf * fy
+            else:
+                vy1 = qy = 0.0
+            vv, vz, vu, vf, qv, qz, qu, qf = coefficients[-1]
+            w1 = vv * w + vz * zw + vu * uw + vf * fw
+            qw = qv * w + qz * zw + qu * uw + qf * fw
+            integrals = (zx + h * ux - dx * qx, zy + h * uy - dy * qy, zw + h * uw - dw * qw)
+            end = self._end(vx1, vy1, w1, qx, qy, qw, integrals, start, limit, crossed, high)
+            if end.__class__ is not list:
+                return end
+            if crossed is not None:
+                return None
+            # Wheels cross zero within the step: their friction reverses there.
+            (fx, fy, fw), crossed = self._reversed(start[0], (fx, fy, fw), end)
 
     def _reversed(
         self, speeds: list[float], friction: Vector, crossings: list[tuple[int, float]]
@@ -267,64 +280,52 @@ class ExactSteps:
             zw += row[2] * z
         return speeds, pattern, (zx, zy, zw)
 
-    def _axes(self, vx: float, vy: float, w: float, integrals: Vector, friction: Vector) -> Axes:
-        """Each axis' end speed and travel (m/s, m; rad/s, rad) over the step, linear in its start
-        speed ``(vx, vy, w)``, the summed ``integrals``, its target and ``friction``; and the
-        summed integrals at its end (dZ/dt = U - delta v on each axis: no sum over wheels)."""
-        zx, zy, zw = integrals
-        fx, fy, fw = friction
-        ux, uy, uw = self.targets
-        coefficients = self._now
-        vv, vz, vu, vf, qv, qz, qu, qf = coefficients[0]
-        vx1 = vv * vx + vz * zx + vu * ux + vf * fx
-        qx = qv * vx + qz * zx + qu * ux + qf * fx
-        if self.holonomic:
-            vv, vz, vu, vf, qv, qz, qu, qf = coefficients[1]
-            vy1 = vv * vy + vz * zy + vu * uy + vf * fy
-            qy = qv * vy + qz * zy + qu * uy + qf * fy
-        else:
-            vy1 = qy = 0.0
-        vv, vz, vu, vf, qv, qz, qu, qf = coefficients[-1]
-        w1 = vv * w + vz * zw + vu * uw + vf * fw
-        qw = qv * w + qz * zw + qu * uw + qf * fw
-        h = self._h
-        dx, dy, dw = self.deltas
-        z1 = (zx + h * ux - dx * qx, zy + h * uy - dy * qy, zw + h * uw - dw * qw)
-        return vx1, vy1, w1, qx, qy, qw, z1
-
     def _end(
-        self, axes: Axes, start: _ExactStart, limit: float, crossed: int | None, high: float
+        self,
+        vx1: float,
+        vy1: float,
+        w1: float,
+        qx: float,
+        qy: float,
+        qw: float,
+        integrals: Vector,
+        start: _ExactStart,
+        limit: float,
+        crossed: int | None,
+        high: float,
     ) -> ExactEnd | list[tuple[int, float]] | None:
-        """The exact step from ``start`` whose chassis motion is ``axes``: the motors' integrators
-        stepped, ``next`` set from its end. None when a loop is outside its linear range (bus
-        voltage ``high`` V, ``limit`` A >= 0) at the start or the end, or a wheel's speed crosses
-        zero other than as ``crossed`` (bit ``i`` for wheel ``i``) says; otherwise (``crossed``
-        None) the wheels whose speed crosses zero, with the fraction of the step at which they
-        do."""
+        """The exact step from ``start`` whose chassis motion is the end velocity ``(vx1, vy1,
+        w1)`` and the travel ``(qx, qy, qw)``, with the summed ``integrals`` at its end: the
+        motors' integrators stepped, ``next`` set from its end. None when a loop is outside its
+        linear range (bus voltage ``high`` V, ``limit`` A >= 0) at the start or the end, or a
+        wheel's speed crosses zero other than as ``crossed`` (bit ``i`` for wheel ``i``) says;
+        otherwise (``crossed`` None) the wheels whose speed crosses zero, with the fraction of
+        the step at which they do. A loop is linear while its voltage is within the bus and the
+        voltage across its winding, R times its current, within R times the current limit.
+
+        The end state: integrators, wheel speeds, the wheels rolling forward (bits), those that
+        stop exactly or (first pass) cross zero. No start speed is zero: a wheel crosses zero
+        where its direction bit flips or its end speed is zero (and then it stops: the sub-steps
+        decide whether it sticks). The range checks are two comparisons joined by ``and``, which
+        cost less than a chained one or abs(); the loop's zip has one entry per wheel in each
+        sequence by construction (no strict=, whose keyword costs every loop); the battery's
+        voltage is ``bus_voltage()`` of the loops' set-voltage load alone, inline."""
         h = self._h
-        vx1, vy1, w1, qx, qy, qw, integrals = axes
         starts, start_pattern, _ = start
         ke, inv_res, kp, ki, kfp = self.motor
-        # The loop is linear while its voltage is within the bus and the voltage across its
-        # winding, R times its current, within R times the current limit.
-        low, high_drop = -high, limit / inv_res
-        low_drop = -high_drop
+        low, high_drop, low_drop = -high, limit / inv_res, -limit / inv_res
         friction_on = self.friction
-        # The end state: integrators, wheel speeds, the wheels rolling forward (bits), those
-        # that stop exactly or (first pass) cross zero.
         ends: list[float] = []
         speeds: list[float] = []
         power = 0.0  # sum of volts times winding voltage (V^2)
         pattern = flagged = 0
         motors = self.motors
-        # one entry per wheel in each by construction: no strict=, whose keyword costs a loop
         for (jx, jy, jw, bit), target, z, speed in zip(  # noqa: B905
             self.wheels, motors.command, motors.integral, starts
         ):
             feedforward = kfp * target
             volts = feedforward - kp * speed + ki * z
             drop = volts - ke * speed
-            # (two comparisons with ``and`` cost less than a chained one or abs())
             if not (low <= volts and volts <= high and low_drop <= drop and drop <= high_drop):
                 return None  # outside the linear range at the start
             end_speed = jx * vx1 + jy * vy1 + jw * w1
@@ -344,8 +345,6 @@ class ExactSteps:
             elif not end_speed < 0.0:
                 flagged += bit
         if friction_on:
-            # No start speed is zero: a wheel crosses zero where its direction bit flips or its
-            # end speed is zero (and then it stops: the sub-steps decide whether it sticks).
             if (start_pattern ^ pattern) | flagged != (crossed or 0):
                 return None if crossed is not None else self._crossings(starts, vx1, vy1, w1)
             self.next = None if flagged else (speeds, pattern, integrals)
@@ -353,7 +352,6 @@ class ExactSteps:
             self.next = (speeds, pattern, integrals)
         motors.integral[:] = ends
         if motors.resistance:
-            # bus_voltage() of the loops' set-voltage load alone, inline (once a loop)
             open_circuit, square, four_r = self._battery
             disc = square - four_r * (power * inv_res)
             high = (open_circuit + sqrt(disc)) / 2.0 if disc > 0.0 else open_circuit / 2.0

@@ -71,24 +71,35 @@ class DriveMotors:
         self.a = [0.0] * n
         self.c = [0.0] * n
         self._all_velocity = False  # whether the last commands were all velocity commands
+        #: Each wheel's Jacobian row (plain tuples, unpacked in the loops).
+        self.rows = tuple((wheel.jx, wheel.jy, wheel.jw) for wheel in self.wheels)
 
-    def apply(self, commands: Sequence[WheelCommand]) -> bool:
-        """Take ``commands`` (one per motor) from now; whether every one is a velocity command.
-        A motor leaving its velocity loop clears its integrator."""
-        # A plain loop: map() with itemgetter costs more per command than this does.
+    def apply(self, commands: Sequence[WheelCommand]) -> tuple[float, float, float] | None:
+        """Take ``commands`` (one per motor) from now. When every one is a velocity command, their
+        sum through the Jacobian, ``J^T command`` (what the exact steps drive each chassis axis
+        with); else None. A motor leaving its velocity loop clears its integrator."""
+        # One loop, the fields by index: a NamedTuple unpacks through its iterator, dearer.
         values = []
-        velocity = True
-        for mode, value, _ in commands:
+        ux = uy = uw = 0.0
+        # one command per wheel by construction: no strict=, whose keyword costs every loop
+        for command, (jx, jy, jw) in zip(commands, self.rows):  # noqa: B905
+            if command[0] is not _VELOCITY:
+                return self._apply_mixed(commands)
+            value = command[1]
             values.append(value)
-            if mode is not _VELOCITY:
-                velocity = False
+            ux += jx * value
+            uy += jy * value
+            uw += jw * value
         self.command = values
-        if velocity:  # every loop's case
-            if not self._all_velocity:
-                self._all_velocity = True
-                self.velocity_mode[:] = [True] * len(commands)
-                self.coast[:] = [False] * len(commands)
-            return True
+        if not self._all_velocity:
+            self._all_velocity = True
+            self.velocity_mode[:] = [True] * len(values)
+            self.coast[:] = [False] * len(values)
+        return ux, uy, uw
+
+    def _apply_mixed(self, commands: Sequence[WheelCommand]) -> None:
+        """``apply`` when a command is not a velocity command."""
+        self.command = [value for _, value, _ in commands]
         self._all_velocity = False
         velocity_mode, coasting, integral = self.velocity_mode, self.coast, self.integral
         for i, (mode, value, coast) in enumerate(commands):
@@ -99,7 +110,6 @@ class DriveMotors:
                 velocity_mode[i] = False
                 integral[i] = 0.0
                 coasting[i] = coast and value == 0.0
-        return False
 
     def reset(self) -> None:
         """Clear the loops' integrators."""

@@ -92,20 +92,14 @@ class PhysicsPlant(Plant):
 
     # -- Plant hooks ----------------------------------------------------------------------------
     def _apply_commands(self, commands: tuple[WheelCommand, ...]) -> None:
-        self._all_velocity = all_velocity = self._drive.apply(commands)
+        targets = self._drive.apply(commands)
+        self._all_velocity = targets is not None
         exact = self._exact
-        if exact is None:
-            return
-        if not all_velocity:
-            exact.forget()  # no exact steps until every command is a velocity command again
-            return
-        ux = uy = uw = 0.0
-        # one command per wheel by construction: no strict=, whose keyword costs every loop
-        for value, (jx, jy, jw) in zip(self._drive.command, self._rows):  # noqa: B905
-            ux += jx * value
-            uy += jy * value
-            uw += jw * value
-        exact.targets = (ux, uy, uw)
+        if exact is not None:
+            if targets is None:
+                exact.forget()  # no exact steps until every command is a velocity command again
+            else:
+                exact.targets = targets
 
     def _forget_exact(self) -> None:
         if self._exact is not None:
@@ -215,6 +209,23 @@ class PhysicsPlant(Plant):
         return energy
 
     # -- integration ----------------------------------------------------------------------------
+    def advance_to(self, t: float) -> None:
+        h = t - self.time
+        # A control loop's step (every wheel rolling under its velocity loop, no push in
+        # progress) goes straight to its exact step, past ``Plant.advance_to``'s calls.
+        if (
+            0.0 < h <= EXACT_MAX_STEP
+            and self._all_velocity
+            and not self._pushes
+            and self._body.all_rolling
+            and self._exact is not None
+        ):
+            if not self._exact_step(h):
+                self._substeps(h)
+            self.time = t
+        else:
+            super().advance_to(t)
+
     def _integrate(self, dt: float) -> None:
         exact = self._exact
         if exact is None or not (self._body.all_rolling and self._all_velocity):
