@@ -22,9 +22,11 @@ windings open: every plant lets the wheel coast.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 
 from robotlib.errors import InputError
 from robotlib.hardware.devices import ControlMode, Motor, ZeroPowerBehavior
+from robotlib.property_reader import each_reader
 from sim.plants.plant import Plant, WheelCommand
 
 #: Encoder counts per output revolution of the default drive motor (goBILDA 5203, 312 rpm).
@@ -115,3 +117,32 @@ class SimMotor(Motor):
         speed = self._wheel_speed() if plant is None else plant.wheel_velocity(self.wheel)
         velocity = _round(speed * self._mount * self._ticks_per_rad) / self._ticks_per_rad
         return -velocity if self.inverted else velocity
+
+    @staticmethod
+    def velocity_reader(motors: Mapping[str, SimMotor]) -> Callable[[], dict[str, float]]:
+        """A no-argument callable returning ``{key: motor.velocity}`` (rad/s) for each of
+        ``motors`` (key -> motor), in one call: the run log reads every motor's every loop,
+        and the plant's wheel speeds are read once for all of them."""
+        plant = next(iter(motors.values())).plant if motors else None
+        if plant is None or any(
+            motor.plant is not plant or type(motor).velocity is not SimMotor.velocity
+            for motor in motors.values()
+        ):  # free motors, several plants, a subclass's own velocity: each read on its own
+            return each_reader(motors, "velocity")
+        # the wheel, mounting and counts a radian are fixed when a motor is built; ``inverted``
+        # is the software's and may change (FTC's setDirection in init): read every time
+        wheels = [
+            (key, motor, motor.wheel, motor._mount, motor._ticks_per_rad)
+            for key, motor in motors.items()
+        ]
+
+        def read() -> dict[str, float]:
+            speeds = plant.wheel_velocities
+            velocities = {}
+            for key, motor, wheel, mount, ticks_per_rad in wheels:
+                # as ``velocity`` computes it, to the bit
+                velocity = _round(speeds[wheel] * mount * ticks_per_rad) / ticks_per_rad
+                velocities[key] = -velocity if motor.inverted else velocity
+            return velocities
+
+        return read

@@ -31,7 +31,7 @@ from robotlib.hardware.devices import Encoder, Motor
 from robotlib.opmode.gamepad import Gamepad
 from robotlib.opmode.opmode import MARKER_COLUMN
 from robotlib.opmode.tunable import tunables
-from robotlib.property_reader import reader
+from robotlib.property_reader import keyed_reader, reader
 from robotlib.runlog import RunLog, RunLogWriter
 from robotlib.runner.result import error_text
 
@@ -95,8 +95,10 @@ class LoopRecorder:
         self.last_row: dict[str, Any] = {}
         #: (log column, motor) for each motor, named once rather than every loop.
         self._motor_columns: list[tuple[str, Motor]] = []
-        #: (measured velocity column, reader of the motor's ``velocity``) for each motor.
-        self._velocity_columns: list[tuple[str, Callable[[], float]]] = []
+        #: The measured velocity column of each motor.
+        self._velocity_columns: list[str] = []
+        #: Each motor's ``velocity`` by its column, read in one call.
+        self._velocities: Callable[[], dict[str, float]] = dict
         #: (log column, reader of the encoder's ``ticks``) for each encoder.
         self._encoder_columns: list[tuple[str, Callable[[], int]]] = []
         #: (number, gamepad) of each gamepad not used yet (at rest since the start).
@@ -111,9 +113,9 @@ class LoopRecorder:
         self.backend = backend
         motors = backend.hardware_map.devices(Motor)
         self._motor_columns = [("motor." + motor.name, motor) for motor in motors]
-        self._velocity_columns = [
-            ("velocity." + motor.name, reader(motor, "velocity")) for motor in motors
-        ]
+        velocity_motors = {"velocity." + motor.name: motor for motor in motors}
+        self._velocity_columns = list(velocity_motors)
+        self._velocities = keyed_reader(velocity_motors, "velocity")  # one call in the simulator
         self._encoder_columns = [
             ("encoder." + encoder.name, reader(encoder, "ticks"))
             for encoder in backend.hardware_map.devices(Encoder)
@@ -155,8 +157,7 @@ class LoopRecorder:
             row |= self.backend.log_values()
         for column, motor in self._motor_columns:
             row[column] = motor.commanded_velocity
-        for column, read in self._velocity_columns:
-            row[column] = read()
+        row |= self._velocities()
         for column, read in self._encoder_columns:
             row[column] = read()
         if self._kept is None:
@@ -222,7 +223,7 @@ class LoopRecorder:
             units.update(self.backend.log_units())
         for column, _ in self._motor_columns:
             units[column] = MOTOR_UNIT
-        for column, _ in self._velocity_columns:
+        for column in self._velocity_columns:
             units[column] = VELOCITY_UNIT
         for column, _ in self._encoder_columns:
             units[column] = ENCODER_UNIT
