@@ -35,7 +35,7 @@ from sim.disturbances import DeadWheelLift, Disturbance, DisturbanceSchedule, Gr
 from sim.motor import SimMotor
 from sim.plants.physics import PhysicsPlant
 from sim.plants.presets import build_plant
-from sim.sensors.encoder import SimEncoder
+from sim.sensors.encoder import SimEncoder, roll_and_sample_all
 from sim.sensors.imu import SimImu
 from sim.settings import (
     MIRRORED_ROLES,
@@ -157,13 +157,12 @@ class SimBackend(Backend):
         elif now > plant.time:  # every loop's case: nothing else to step
             plant.advance_to(now)
         # The dead wheels roll the odometer's increment since the last read and are read
-        # (``_roll_dead_wheels``, then each one sampled), in one call each: every loop's case.
+        # (``_roll_dead_wheels``, then each one sampled), in one call: every loop's case.
         x, y, theta = self._odometer
         x0, y0, theta0 = self._travel
         self._travel = (x, y, theta)
         dx, dy, dtheta = x - x0, y - y0, theta - theta0
-        for encoder in self._encoder_list:
-            encoder.roll_and_sample(dx, dy, dtheta)
+        roll_and_sample_all(self._encoder_list, dx, dy, dtheta)
         # ``_sample_imus``, inline
         heading, rate = plant._theta, plant.yaw_rate if plant._pushes else plant._omega
         elapsed = plant.time - self._start_time

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import random
+from collections.abc import Sequence
 from math import sqrt
 from typing import NamedTuple
 
@@ -95,18 +96,29 @@ class SimEncoder(Encoder):
         self._raw = _round(travel * self._ticks_per_metre)
 
     def roll_and_sample(self, dx: float, dy: float, dtheta: float) -> None:
-        """``roll(dx, dy, dtheta)`` then ``sample()`` in one call: the backend's every read."""
-        travel = self.measured_travel
-        if not self.lifted:
-            cx, cy, cw = self._coefficients
-            increment = cx * dx + cy * dy + cw * dtheta
-            self.true_travel += increment
-            if self.slip and increment:
-                increment += self.slip * sqrt(abs(increment)) * next(self._deviates)
-            self.measured_travel = travel = travel + increment
-        if self.noise:
-            travel += self.noise * next(self._deviates)
-        self._raw = _round(travel * self._ticks_per_metre)
+        """``roll(dx, dy, dtheta)`` then ``sample()`` in one call (``roll_and_sample_all``)."""
+        roll_and_sample_all((self,), dx, dy, dtheta)
 
     def _raw_ticks(self) -> int:
         return self._raw
+
+
+def roll_and_sample_all(
+    encoders: Sequence[SimEncoder], dx: float, dy: float, dtheta: float
+) -> None:
+    """Roll each of ``encoders`` by a robot-frame odometer increment (m, m, rad), as ``roll``
+    does, and take its reading, as ``sample`` does: one call for all the dead wheels, the
+    backend's every read (a call a wheel would cost more than its arithmetic)."""
+    for encoder in encoders:
+        travel = encoder.measured_travel
+        if not encoder.lifted:
+            cx, cy, cw = encoder._coefficients
+            increment = cx * dx + cy * dy + cw * dtheta
+            encoder.true_travel += increment
+            if encoder.slip and increment:
+                size = increment if increment > 0.0 else -increment  # abs() costs a call
+                increment += encoder.slip * sqrt(size) * next(encoder._deviates)
+            encoder.measured_travel = travel = travel + increment
+        if encoder.noise:
+            travel += encoder.noise * next(encoder._deviates)
+        encoder._raw = _round(travel * encoder._ticks_per_metre)

@@ -23,7 +23,7 @@ from math import tau
 import numpy as np
 
 #: Deviates drawn at a time (even: Box-Muller makes them in pairs).
-BLOCK = 512
+BLOCK = 1024
 
 #: ``random()``'s scale: its 53 bits as a fraction of 1.
 _TWO_TO_53 = 9007199254740992.0

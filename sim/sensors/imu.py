@@ -17,7 +17,6 @@ reports an acquisition time, so odometry can bring the reading forward.
 from __future__ import annotations
 
 import random
-from collections import deque
 from math import sqrt
 
 from robotlib.hardware.devices import Imu
@@ -53,8 +52,8 @@ class SimImu(Imu):
         self._drifted = 0.0
         self._start = 0.0
         #: Recent true states (time, heading, rate), oldest first, back to ``delay`` ago (kept
-        #: only when there is a delay).
-        self._history: deque[tuple[float, float, float]] = deque()
+        #: only when there is a delay). A list: it holds two or three, read by index each sample.
+        self._history: list[tuple[float, float, float]] = []
         self._last_time: float | None = None
         self._heading = 0.0
         self._rate = 0.0
@@ -68,17 +67,18 @@ class SimImu(Imu):
             last = 0.0
         self._last_time = elapsed
         dt = elapsed - last
+        bias = self._bias
         if dt > 0.0:
-            self._drifted += self._bias * dt
+            self._drifted += bias * dt
             if self.drift_walk:
-                self._bias += self.drift_walk * sqrt(dt) * next(self._deviates)
+                self._bias = bias = bias + self.drift_walk * sqrt(dt) * next(self._deviates)
         if self.delay:
             # The true state ``delay`` ago, interpolated between the samples around then.
             history = self._history
             history.append((elapsed, heading, rate))
             when = elapsed - self.delay
             while len(history) > 2 and history[1][0] <= when:
-                history.popleft()
+                del history[0]
             t0, heading, rate = history[0]
             if when > t0:  # after the trim the second sample is the first later than then
                 t1, h1, r1 = history[1]
@@ -86,7 +86,7 @@ class SimImu(Imu):
                 heading, rate = heading + f * (h1 - heading), rate + f * (r1 - rate)
         start, scale = self._start, self.scale
         reading = start + scale * (heading - start) + self._drifted
-        measured_rate = scale * rate + self._bias
+        measured_rate = scale * rate + bias
         if self.noise:
             reading += self.noise * next(self._deviates)
         if self.rate_noise:

@@ -58,6 +58,9 @@ class WheelContact:
         self.free_speed = [0.0] * n
         self.slip_sign = [1.0] * n
         self.tread = [0.0] * n
+        self._sweep_step = -1.0  # the sub-step ``_sweep`` is for, with the responses it read
+        self._sweep_responses: Sequence[tuple[float, float, float, float]] = ()
+        self._sweep: tuple[list[float], float, list[tuple[float, ...]]] = ([], 0.0, [])
 
     def wheel_speeds(self, v: Velocity, speeds: list[float]) -> None:
         """Fill ``speeds`` with each wheel's speed (rad/s) at chassis velocity ``v``: a rolling
@@ -133,17 +136,10 @@ class WheelContact:
         if not self.friction:
             return v
         vx, vy, w = v
-        n = len(self.wheels)
-        impulses = [0.0] * n
-        limits = [h * wheel.rolling_resistance for wheel in self.wheels]
-        tolerance = 1e-12 * min(limits)
-        # Per wheel, what each sweep reads: its row, its response and its impulse's limit.
-        terms = [
-            (i, jx, jy, jw, wx, wy, ww, stop, limit)
-            for i, ((jx, jy, jw), (wx, wy, ww, stop), limit) in enumerate(
-                zip(self.rows, responses, limits, strict=True)
-            )
-        ]
+        if h != self._sweep_step or responses is not self._sweep_responses:
+            self._sweeps_for(h, responses)
+        limits, tolerance, terms = self._sweep
+        impulses = [0.0] * len(limits)
         for _ in range(MAX_SWEEPS):
             settled = True
             for i, jx, jy, jw, wx, wy, ww, stop, limit in terms:
@@ -167,6 +163,20 @@ class WheelContact:
             if impulse == limit or impulse == -limit:
                 return vx, vy, w
         return 0.0, 0.0, 0.0  # every contact holds: at rest
+
+    def _sweeps_for(self, h: float, responses: Sequence[tuple[float, float, float, float]]) -> None:
+        """What each sweep of ``rolling_resistance`` reads over a sub-step of ``h`` s, kept while
+        ``h`` and ``responses`` stay (every sub-step of a control loop): each wheel's impulse
+        limit, the settling tolerance and per wheel its row, its response and its limit."""
+        limits = [h * wheel.rolling_resistance for wheel in self.wheels]
+        terms = [
+            (i, jx, jy, jw, wx, wy, ww, stop, limit)
+            for i, ((jx, jy, jw), (wx, wy, ww, stop), limit) in enumerate(
+                zip(self.rows, responses, limits, strict=True)
+            )
+        ]
+        self._sweep_step, self._sweep_responses = h, responses
+        self._sweep = (limits, 1e-12 * min(limits), terms)
 
     def spin_free_wheels(
         self, h: float, v: Velocity, a: Sequence[float], c: Sequence[float], angles: list[float]

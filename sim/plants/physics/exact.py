@@ -198,7 +198,8 @@ class ExactSteps:
         if start is None:
             return None  # a wheel at rest: let the sub-steps decide whether it sticks
         base, kx, ky = self.traction_bound
-        limit = base - kx * abs(w * vy) - ky * abs(w * vx)
+        cy, cx = w * vy, w * vx  # the Coriolis terms, their sizes without abs() calls
+        limit = base - kx * (cy if cy > 0.0 else -cy) - ky * (cx if cx > 0.0 else -cx)
         if limit > self.current_limit:
             limit = self.current_limit
         elif limit < 0.0:
