@@ -216,8 +216,30 @@ class CommandScheduler:
             loop = self._active_loop
             if loop._snapshot:  # no call when nothing is bound (most opmodes)
                 loop.poll()
-            self._execute_all()
-            for subsystem, default in self._defaults:
+            # (3) every scheduled command executes, those finished end: one scheduler operation
+            # (``_operate``'s bookkeeping written out, as run() does this every loop)
+            enabled = self._enabled
+            self._depth += 1
+            try:
+                for command in self._scheduled_tuple:
+                    if command not in self._scheduled:
+                        continue
+                    if not enabled and not command.runs_when_disabled():
+                        self._end(command, True, None)
+                        continue
+                    command.execute()
+                    for hook in self._execute_hooks:
+                        hook(command)
+                    if command.is_finished():
+                        self._end(command, False, None)
+            except BaseException:
+                self._pending.clear()  # as _operate: requests queued by a failed operation drop
+                raise
+            finally:
+                self._depth -= 1
+            if self._pending:  # (4)
+                self._drain()
+            for subsystem, default in self._defaults:  # (5)
                 if subsystem not in self._requirements:
                     self.schedule(default)
         finally:
@@ -247,31 +269,6 @@ class CommandScheduler:
             subsystem.periodic()
             if simulation:
                 subsystem.simulation_periodic()
-
-    def _execute_all(self) -> None:
-        """Execute every scheduled command and end those that finished, as one scheduler
-        operation (``_operate``'s bookkeeping written out: ``run()`` does this every loop)."""
-        enabled = self._enabled
-        self._depth += 1
-        try:
-            for command in self._scheduled_tuple:
-                if command not in self._scheduled:
-                    continue
-                if not enabled and not command.runs_when_disabled():
-                    self._end(command, True, None)
-                    continue
-                command.execute()
-                for hook in self._execute_hooks:
-                    hook(command)
-                if command.is_finished():
-                    self._end(command, False, None)
-        except BaseException:
-            self._pending.clear()  # as _operate: requests queued by a failed operation drop
-            raise
-        finally:
-            self._depth -= 1
-        if self._pending:
-            self._drain()
 
     # -------------------------------------------------------------------------- scheduling
 

@@ -171,7 +171,7 @@ class HolonomicOdometry(OdometryBase):
         else:
             dtheta = self._imu.step(moving.heading, dtheta, heading)
         moving.move(
-            (d_left + d_right) / 2.0,
+            (d_left + d_right) * 0.5,  # / 2.0 exactly
             (perpendicular - self._last_perpendicular) - self._offset * dtheta,
             dtheta,
         )
