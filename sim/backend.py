@@ -186,9 +186,11 @@ class SimBackend(Backend):
 
     def write(self) -> None:
         """Latch the commands now set on the drive motors into the plant (through its latency)."""
+        # each motor's command as the plain (mode, value, coast) tuple it keeps, which a
+        # WheelCommand is too: building one per motor a loop costs more than the rest of the write
         commands = []  # a plain loop: cheaper than map() with attrgetter for a few motors
         for motor in self._drive_motors:
-            commands.append(motor.wheel_command)
+            commands.append(motor._wheel_command)
         self.plant.set_wheel_commands(commands)
 
     def close(self) -> None:

@@ -37,7 +37,7 @@ DEFAULT_TICKS_PER_REV = 537.7
 _POWER, _VELOCITY = ControlMode.POWER, ControlMode.VELOCITY
 _FLOAT = ZeroPowerBehavior.FLOAT
 #: ``tuple.__new__(WheelCommand, (mode, value, coast))`` builds the command without the Python
-#: ``__new__`` that ``WheelCommand(...)`` runs; every loop commands every drive motor.
+#: ``__new__`` that ``WheelCommand(...)`` runs.
 _new_tuple = tuple.__new__
 #: ``round`` of a float, called directly: ``round()`` looks ``__round__`` up on every call.
 _round = float.__round__
@@ -67,22 +67,36 @@ class SimMotor(Motor):
         self._mount = -1.0 if reversed else 1.0
         self.plant = plant
         self.wheel = wheel
-        self.wheel_command = WheelCommand(ControlMode.POWER, 0.0)
+        #: The wheel's command as a plain ``(mode, value, coast)`` tuple, what ``wheel_command``
+        #: reads: every loop commands every drive motor, and a plain tuple costs a seventh of a
+        #: ``WheelCommand`` to build; the backend hands these to the plant as they are.
+        self._wheel_command: tuple[ControlMode, float, bool] = (_POWER, 0.0, False)
         self._free_angle = 0.0
         self._free_time: float | None = None
 
+    @property
+    def wheel_command(self) -> WheelCommand:
+        """What the motor asks of its wheel now, in the wheel's physical sign (positive rolls
+        forward): the command the plant latches at the next write."""
+        return _new_tuple(WheelCommand, self._wheel_command)
+
+    @wheel_command.setter
+    def wheel_command(self, command: WheelCommand) -> None:
+        mode, value, coast = command
+        self._wheel_command = (mode, value, coast)
+
     def _apply_power(self, power: float) -> None:
         coast = power == 0.0 and self.zero_power_behavior is _FLOAT
-        self.wheel_command = _new_tuple(WheelCommand, (_POWER, power * self._mount, coast))
+        self._wheel_command = (_POWER, power * self._mount, coast)
 
     def _apply_velocity(self, velocity: float) -> None:
-        self.wheel_command = _new_tuple(WheelCommand, (_VELOCITY, velocity * self._mount, False))
+        self._wheel_command = (_VELOCITY, velocity * self._mount, False)
 
     def _wheel_speed(self) -> float:
         """Physical wheel speed (rad/s, positive rolling forward)."""
         if self.plant is not None:
             return self.plant.wheel_velocity(self.wheel)
-        mode, value, _ = self.wheel_command
+        mode, value, _ = self._wheel_command
         return value if mode is _VELOCITY else value * self.max_velocity
 
     def advance_to(self, t: float) -> None:

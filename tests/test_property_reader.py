@@ -9,10 +9,11 @@ import pytest
 
 from robotlib.clock import SimClock
 from robotlib.config import load_robot_config
-from robotlib.hardware import Motor
+from robotlib.hardware import Encoder, Motor
 from robotlib.property_reader import keyed_reader, reader
 from sim.backend import SimBackend
 from sim.motor import SimMotor
+from sim.sensors.encoder import DeadWheelMount, SimEncoder
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -103,3 +104,43 @@ def test_motors_that_cannot_be_read_together_are_read_one_by_one() -> None:
     read = keyed_reader({"intake": free, "lift": other}, "velocity")
     assert read() == {"intake": free.velocity, "lift": other.velocity}
     assert read()["lift"] == pytest.approx(1.0, abs=0.02)  # whole counts a second
+
+
+def test_the_dead_wheels_are_read_together_exactly_as_one_by_one() -> None:
+    """``SimEncoder.ticks_reader``, which the run log uses: each count as ``ticks`` gives it, a
+    ``reset()`` and an ``inverted`` set after the reader was made included."""
+    config = load_robot_config(EXAMPLES / "mecanum.yaml")
+    clock = SimClock()
+    backend = SimBackend.from_preset(config, clock, "realistic", seed=1)
+    encoders = {"encoder." + e.name: e for e in backend.hardware_map.devices(Encoder)}
+    read = keyed_reader(encoders, "ticks")
+    assert read.__qualname__.startswith("SimEncoder.ticks_reader")  # the batch, not each
+    motors = backend.hardware_map.devices(Motor)
+    seen = set()
+    for loop in range(60):
+        if loop == 20:
+            encoders["encoder.odo_left"].reset()
+        if loop == 30:
+            encoders["encoder.odo_perp"].inverted = not encoders["encoder.odo_perp"].inverted
+        backend.read()
+        assert read() == {key: encoder.ticks for key, encoder in encoders.items()}
+        seen.update(read().values())
+        for index, motor in enumerate(motors):
+            motor.set_velocity(6.0 + index)
+        backend.write()
+        clock.advance(0.01)
+    assert len(seen) > 30  # the wheels counted on
+
+
+def test_encoders_of_another_class_are_read_one_by_one() -> None:
+    class Halved(SimEncoder):
+        @property
+        def ticks(self) -> int:
+            return super().ticks // 2
+
+    mount = DeadWheelMount(0.0, 0.1, 0.0)
+    plain = SimEncoder("plain", 2000.0, 0.024, mount=mount)
+    halved = Halved("halved", 2000.0, 0.024, mount=mount)
+    plain._raw = halved._raw = 10
+    read = keyed_reader({"plain": plain, "halved": halved}, "ticks")
+    assert read() == {"plain": 10, "halved": 5}

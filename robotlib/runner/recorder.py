@@ -31,7 +31,7 @@ from robotlib.hardware.devices import Encoder, Motor
 from robotlib.opmode.gamepad import Gamepad
 from robotlib.opmode.opmode import MARKER_COLUMN
 from robotlib.opmode.tunable import tunables
-from robotlib.property_reader import keyed_reader, reader
+from robotlib.property_reader import keyed_reader
 from robotlib.runlog import RunLog, RunLogWriter
 from robotlib.runner.result import error_text
 
@@ -99,8 +99,9 @@ class LoopRecorder:
         self._velocity_columns: list[str] = []
         #: Each motor's ``velocity`` by its column, read in one call.
         self._velocities: Callable[[], dict[str, float]] = dict
-        #: (log column, reader of the encoder's ``ticks``) for each encoder.
-        self._encoder_columns: list[tuple[str, Callable[[], int]]] = []
+        #: Each encoder's ``ticks`` by its column, read in one call.
+        self._encoder_columns: list[str] = []
+        self._ticks: Callable[[], dict[str, int]] = dict
         #: (number, gamepad) of each gamepad not used yet (at rest since the start).
         self._idle_gamepads = tuple(enumerate(gamepads, 1))
         #: (number, gamepad, its columns) of each gamepad in use, by number.
@@ -116,10 +117,9 @@ class LoopRecorder:
         velocity_motors = {"velocity." + motor.name: motor for motor in motors}
         self._velocity_columns = list(velocity_motors)
         self._velocities = keyed_reader(velocity_motors, "velocity")  # one call in the simulator
-        self._encoder_columns = [
-            ("encoder." + encoder.name, reader(encoder, "ticks"))
-            for encoder in backend.hardware_map.devices(Encoder)
-        ]
+        encoders = {"encoder." + e.name: e for e in backend.hardware_map.devices(Encoder)}
+        self._encoder_columns = list(encoders)
+        self._ticks = keyed_reader(encoders, "ticks")  # one call in the simulator
 
     def closed(self, values: Mapping[str, Any]) -> None:
         """The backend is closed: rows from now on have ``values`` (its last ``log_values()``,
@@ -158,8 +158,7 @@ class LoopRecorder:
         for column, motor in self._motor_columns:
             row[column] = motor.commanded_velocity
         row |= self._velocities()
-        for column, read in self._encoder_columns:
-            row[column] = read()
+        row |= self._ticks()
         if self._kept is None:
             scheduler = CommandScheduler.get_instance()
             subsystems, sources = scheduler.get_subsystems(), scheduler.get_log_sources()
@@ -225,7 +224,7 @@ class LoopRecorder:
             units[column] = MOTOR_UNIT
         for column in self._velocity_columns:
             units[column] = VELOCITY_UNIT
-        for column, _ in self._encoder_columns:
+        for column in self._encoder_columns:
             units[column] = ENCODER_UNIT
         units[MARKER_COLUMN] = ""
         for _, _, pad_columns in self._used_gamepads:

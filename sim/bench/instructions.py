@@ -19,7 +19,8 @@ runs of its own in which it, and only it, is called through C (ctypes calls libc
 over one element, whose comparison calls the part back once): its figure is the inclusive count
 of libffi's ``ffi_call`` there, less the cost of that round trip itself, measured by calls of an
 empty function. The total comes from runs without call-backs, so it is exact; the runner's part
-is what the total leaves.
+is what the total leaves. The child runs with string hashing seeded and numpy's BLAS on one
+thread, whose idle spinning callgrind would count otherwise.
 """
 
 from __future__ import annotations
@@ -252,7 +253,9 @@ def measure(
             repr(long),
             *[arg for plant in plants for arg in ("--plant", plant)],
         ]
-        env = dict(os.environ, PYTHONHASHSEED="0")
+        # one BLAS thread: numpy's OpenBLAS pool spins after a call, and callgrind counts the
+        # spinning of every thread (it swings the figure by about 10k a loop from run to run)
+        env = dict(os.environ, PYTHONHASHSEED="0", OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
         done = subprocess.run(command, capture_output=True, text=True, env=env, check=False)
         if done.returncode != 0:
             tail = "\n".join(done.stderr.strip().splitlines()[-15:])

@@ -6,8 +6,10 @@ listed in the order of ``WheelJacobian.wheels``; a wheel's angle (rad) and angul
 are positive when it rolls the robot forward.
 
 Commands: ``set_wheel_commands`` takes one ``WheelCommand`` per wheel, as the control loop writes
-them. They take effect after ``latency_loops`` further calls (the realistic plants' "one loop of
-latency") and hold until replaced. ``advance_to(t)`` integrates the chassis up to time ``t`` (s).
+them (or the same three values as a plain ``(mode, value, coast)`` tuple, as the sim backend
+hands on its motors' commands). They take effect after ``latency_loops`` further calls (the
+realistic plants' "one loop of latency") and hold until replaced. ``advance_to(t)`` integrates
+the chassis up to time ``t`` (s).
 
 ``travel`` is the robot-frame odometer: the time integrals of (vx, vy, omega) since construction
 (m, m, rad). Simulated dead wheels read their rolled distance off it, so a teleport (``set_pose``,
@@ -105,6 +107,7 @@ class Plant(ABC):
         n = len(self.wheel_names)
         self._n = n
         self._delay: deque[tuple[WheelCommand, ...]] = deque([(STOP,) * n] * latency_loops)
+        #: The commands in effect, as they were latched (``WheelCommand`` or plain tuples).
         self.commands: tuple[WheelCommand, ...] = (STOP,) * n
         self.gripping: list[bool] = [True] * n
         self._wheel_angles: list[float] = [0.0] * n

@@ -24,11 +24,12 @@ from __future__ import annotations
 
 import math
 import random
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from math import sqrt
 from typing import NamedTuple
 
 from robotlib.hardware.devices import Encoder
+from robotlib.property_reader import each_reader
 from sim.sensors.gaussian import standard_normal
 
 #: ``round`` of a float, called directly: ``round()`` looks ``__round__`` up on every call.
@@ -101,6 +102,28 @@ class SimEncoder(Encoder):
 
     def _raw_ticks(self) -> int:
         return self._raw
+
+    @staticmethod
+    def ticks_reader(encoders: Mapping[str, SimEncoder]) -> Callable[[], dict[str, int]]:
+        """A no-argument callable returning ``{key: encoder.ticks}`` for each of ``encoders``
+        (key -> encoder), in one call: the run log reads every dead wheel's count every loop.
+        ``reset()`` and ``inverted`` may change after it is made (it reads them every time)."""
+        if any(
+            type(encoder).ticks is not Encoder.ticks
+            or type(encoder)._raw_ticks is not SimEncoder._raw_ticks
+            for encoder in encoders.values()
+        ):  # a subclass's own count: each read on its own
+            return each_reader(encoders, "ticks")
+        items = list(encoders.items())
+
+        def read() -> dict[str, int]:
+            counts = {}
+            for key, encoder in items:
+                raw = encoder._raw - encoder._offset  # as ``Encoder.ticks`` counts
+                counts[key] = -raw if encoder.inverted else raw
+            return counts
+
+        return read
 
 
 def roll_and_sample_all(
