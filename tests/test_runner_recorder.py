@@ -121,6 +121,22 @@ def test_a_gamepad_is_logged_from_the_first_loop_it_is_away_from_rest(parts):
     }
 
 
+def test_a_gamepad_is_idle_again_once_every_input_is_back_at_rest():
+    pad = Gamepad()
+    pad.right_trigger = 0.4
+    pad.x = True
+    assert not pad.is_idle()
+    pad.right_trigger = 0.0
+    assert not pad.is_idle()  # x still pressed
+    pad.x = False
+    assert pad.is_idle() and pad.is_idle()
+    pad.left_stick_x = -1.0  # touched again after a check found it at rest
+    assert not pad.is_idle()
+    pad.reset()
+    assert pad.is_idle()
+    assert pad == Gamepad() and "touched" not in repr(pad)  # not a field
+
+
 @pytest.mark.parametrize("item", fields(Gamepad), ids=lambda item: item.name)
 def test_any_one_input_away_from_rest_makes_a_gamepad_used(parts, item):
     clock, backend, telemetry = parts

@@ -48,12 +48,23 @@ class Gamepad:
     left_stick_button: bool = False
     right_stick_button: bool = False
 
+    #: False while every input has stayed at rest since the last check that found them so:
+    #: the runner asks every loop whether a pad is used, and a pad nobody touches (a run with
+    #: no driver) then costs one attribute read instead of twenty-one. Not a dataclass field.
+    _touched: ClassVar[bool] = False
+
+    def __setattr__(self, name: str, value: object) -> None:
+        object.__setattr__(self, name, value)
+        if value:
+            object.__setattr__(self, "_touched", True)
+
     def is_idle(self) -> bool:
         """True when every stick and trigger is at 0 and no button is pressed (FTC's
         ``atRest()`` looks at the sticks and triggers only). The run log takes a gamepad's
         columns from the first loop it is not idle."""
-        # one expression of attribute reads: the runner asks every loop until the pad is used
-        return not (
+        if not self._touched:
+            return True
+        idle = not (
             self.left_stick_x or self.left_stick_y or self.right_stick_x or self.right_stick_y
             or self.left_trigger or self.right_trigger
             or self.a or self.b or self.x or self.y or self.left_bumper or self.right_bumper
@@ -61,6 +72,9 @@ class Gamepad:
             or self.start or self.back or self.guide
             or self.left_stick_button or self.right_stick_button
         )  # fmt: skip
+        if idle:
+            object.__setattr__(self, "_touched", False)
+        return idle
 
     def reset(self) -> None:
         """Release every button and centre every stick."""
