@@ -47,6 +47,8 @@ from sim.settings import (
     wheel_index,
 )
 
+_PI = math.pi
+
 if TYPE_CHECKING:
     from robotlib.clock import Clock
     from robotlib.config import RobotConfig, Section
@@ -235,7 +237,10 @@ class SimBackend(Backend):
         """The true pose (``true_x``, ``true_y`` m, ``true_heading`` rad) and, on the physics
         plant, the battery's ``bus_voltage`` (V) under the motors' load."""
         plant = self.plant  # its fields, not its properties: the runner logs them every loop
-        values = {"true_x": plant._x, "true_y": plant._y, "true_heading": wrap_angle(plant._theta)}
+        theta = plant._theta
+        if not -_PI < theta <= _PI:  # wrap_angle returns an angle in (-pi, pi] as it is
+            theta = wrap_angle(theta)
+        values = {"true_x": plant._x, "true_y": plant._y, "true_heading": theta}
         if self._physics is not None:
             values["bus_voltage"] = self._physics.bus_voltage
         return values

@@ -72,7 +72,9 @@ class CommandOpMode(OpMode):
         ``loop()`` and telemetry (written out: ``super()`` costs as much again every loop)."""
         self.run()
         self.loop()
-        self._send_telemetry()
+        telemetry = self.telemetry  # _send_telemetry() inline: nothing to send most loops
+        if telemetry._items or telemetry._lines:
+            telemetry.update()
 
     def run_stop(self) -> None:
         try:

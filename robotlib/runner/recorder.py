@@ -159,9 +159,9 @@ class LoopRecorder:
             row[column] = motor.commanded_velocity
         row |= self._velocities()
         row |= self._ticks()
-        if self._kept is None:
+        if self._kept is None:  # the scheduler's own tuples: no getter calls, every loop
             scheduler = CommandScheduler.get_instance()
-            subsystems, sources = scheduler.get_subsystems(), scheduler.get_log_sources()
+            subsystems, sources = scheduler._subsystem_tuple, scheduler._log_source_tuple
         else:
             subsystems, sources = self._kept
         for subsystem in subsystems:
