@@ -13,7 +13,7 @@ from robotlib.config import load_robot_config, robot_config_from_string
 from robotlib.hardware import Encoder, Imu, Motor
 from sim.backend import SimBackend
 from sim.motor import SimMotor
-from sim.sensors.encoder import DeadWheelMount, SimEncoder
+from sim.sensors.encoder import DeadWheelMount, SimEncoder, roll_and_sample_all
 from sim.sensors.gaussian import BLOCK, standard_normal
 from sim.sensors.imu import SimImu
 
@@ -56,7 +56,7 @@ def test_dead_wheel_measures_its_contact_point_along_its_direction():
 
 
 @pytest.mark.parametrize("lifted", [False, True])
-def test_roll_and_sample_is_a_roll_then_a_sample(lifted):
+def test_roll_and_sample_all_is_a_roll_then_a_sample(lifted):
     """The backend's one call a read draws the same slip and noise as the two calls."""
     options = {"mount": DeadWheelMount(0.05, 0.2, 0.3), "slip": 0.01, "noise": 0.002}
     one = encoder(rng=random.Random(7), **options)
@@ -64,7 +64,7 @@ def test_roll_and_sample_is_a_roll_then_a_sample(lifted):
     one.lifted = two.lifted = lifted
     for step in range(50):
         increment = (0.003 * math.sin(step), 0.001 * step, 0.02 * math.cos(step))
-        one.roll_and_sample(*increment)
+        roll_and_sample_all((one,), *increment)
         two.roll(*increment)
         two.sample()
         assert (one.ticks, one.true_travel, one.measured_travel) == (

@@ -96,10 +96,6 @@ class SimEncoder(Encoder):
             travel += self.noise * next(self._deviates)
         self._raw = _round(travel * self._ticks_per_metre)
 
-    def roll_and_sample(self, dx: float, dy: float, dtheta: float) -> None:
-        """``roll(dx, dy, dtheta)`` then ``sample()`` in one call (``roll_and_sample_all``)."""
-        roll_and_sample_all((self,), dx, dy, dtheta)
-
     def _raw_ticks(self) -> int:
         return self._raw
 
